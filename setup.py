@@ -28,6 +28,7 @@ setup(
             'nao_model_info = nao_walk.model_info:main',
             'sim_bridge = nao_sim_bridge.bridge_node:main',
             'state_estimator = nao_walk.state_estimator_node:main',
+            'lipm_model = nao_walk.lipm_model_node:main',
             'walking_engine = nao_walk.walking_engine_node:main',
             'kinematics = nao_walk.kinematics_node:main',
             'nao_scenario = nao_walk.scenario:main',

@@ -5,7 +5,7 @@ the node graph, and the real-time factor of the whole graph in lockstep.
 
 Part 1 runs the core objects the nodes wrap (StateEstimator.update, WalkingEngine.update,
 WalkKinematics.solve) in-process on a walk-in-place run and times each call.
-Part 2 starts sim_bridge + state_estimator + walking_engine + kinematics as processes (lockstep,
+Part 2 starts sim_bridge + state_estimator + lipm_model + walking_engine + kinematics as processes (lockstep,
 fresh ROS_DOMAIN_ID, localhost discovery), starts walking in place and records, in this
 process, the wall receive time of every /joint_states and /joint_commands message by stamp:
 latency = receive(/joint_commands stamped t_k) − receive(/joint_states stamped t_k), i.e. three
@@ -36,27 +36,31 @@ def core_timing(sim_s: float) -> None:
     from nao_walk.closed_loop import WalkController
     from nao_walk.ik_targets import SIDE_NAME, swing_matrix, torso_rpy
     sim, ctl = SimRobot(), WalkController()
-    t_est, t_eng, t_kin = [], [], []
+    t_est, t_mod, t_eng, t_kin = [], [], [], []
+    w = ctl.walker
     for _ in range(int(sim_s / 0.01)):
         s = sim.sensors
         if abs(s.stamp_s - 1.0) < 1e-6:
-            ctl.engine.request_start()
+            ctl.walker.request_start()
         a = time.perf_counter()
         est = ctl.estimator.update(s.stamp_s, s.joint_position, s.gyro, s.accel, s.fsr,
-                                   ctl.engine.i.side, ctl._filter_origin())
+                                   w.support, ctl._filter_origin())
         b = time.perf_counter()
-        tg = ctl.engine.update(s.stamp_s, est.com, est.support)
+        w.output = w.model.update(s.stamp_s, est.com, est.support, w.engine.gait_command())
+        b2 = time.perf_counter()
+        tg = w.engine.update(s.stamp_s, w.output)
         c = time.perf_counter()
         q = ctl.kinematics.solve(SIDE_NAME[tg.support], tg.com, swing_matrix(tg), torso_rpy(tg),
                                  tg.torso_pitch, tg.arm_swing)
         d = time.perf_counter()
         from nao_walk.closed_loop import ControllerOutput
         ctl.last = ControllerOutput(q, tg.stiffness, est, tg, ctl.kinematics.last.com_error_m)
-        t_est.append(b - a), t_eng.append(c - b), t_kin.append(d - c)
+        t_est.append(b - a), t_mod.append(b2 - b), t_eng.append(c - b2), t_kin.append(d - c)
         sim.step(q, tg.stiffness)
     print(f'core compute per cycle, {sim_s:.0f} s walking in place (fell: {sim.fallen})')
     print(f'  state_estimator : {stats(t_est)}')
-    print(f'  walking_engine  : {stats(t_eng)}   (gait + 3D-LIPM)')
+    print(f'  lipm_model      : {stats(t_mod)}   (3D-LIPM update, switch, prediction)')
+    print(f'  walking_engine  : {stats(t_eng)}   (gait, swing foot, PI tilt)')
     print(f'  kinematics      : {stats(t_kin)}   (whole-body IK, CoM iteration)')
 
 
@@ -81,7 +85,7 @@ def graph_timing(sim_s: float) -> None:
         out = open(tmp / f'{name}.log', 'w')
         procs.append(subprocess.Popen(args, env=env, stdout=out, stderr=subprocess.STDOUT))
 
-    for name in ('state_estimator', 'walking_engine', 'kinematics'):
+    for name in ('state_estimator', 'lipm_model', 'walking_engine', 'kinematics'):
         start(name, 'use_sim_time:=true')
     rclpy.init(domain_id=domain)
     node = rclpy.create_node('bench_graph', parameter_overrides=[Parameter('use_sim_time',
@@ -116,7 +120,7 @@ def graph_timing(sim_s: float) -> None:
         lat = [cmd[k] - js[k] for k in js if k in cmd and cmd[k] >= js[k]]
         print(f'graph in lockstep: {sim:.1f} sim s in {wall:.1f} wall s -> real-time factor '
               f'{sim / wall:.2f}')
-        print(f'  sensor->command latency through 3 nodes: {stats(lat)}')
+        print(f'  sensor->command latency through 4 nodes: {stats(lat)}')
         print(f'  cycles answered: {len(lat)} of {len(js)} sensor cycles seen')
     finally:
         for p in procs:

@@ -118,8 +118,8 @@ def run_walk(flat: dict, seed: int, vx: float, duration_s: float, *, start_s: fl
 
     def schedule(t, sim_, ctl_):
         if not state['started'] and t >= start_s - 1e-9:
-            ctl_.engine.set_command(vx)
-            ctl_.engine.request_start()
+            ctl_.walker.set_command(vx)
+            ctl_.walker.request_start()
             state['started'] = True
         while pending and t >= pending[0][0] - 1e-9:
             _, force, dur = pending.pop(0)

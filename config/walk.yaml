@@ -22,6 +22,19 @@ lipm:
   min_half_phase_s: 0.04        # shortest t_e when a step is widened to keep eq. 8.7 solvable
   origin_freeze_s: 0.015        # keep r_x this close to t_e (eq. 5.15 becomes singular)
   dead_time_s: 0.04             # command-to-motor dead time, predicted ahead (eq. 8.22)
+lipm_model:
+  # lateral amplitude grows with forward speed (faster cadence when walking faster): in MuJoCo
+  # 0.035 m walks in place for 30 s but reaches only 0.15 m/s at a 0.2 m/s command; 0.042 m
+  # tracks 0.2 m/s but drifts backwards and falls in place
+  lateral_y0_gain_s: 0.035      # |x_0,y| = lipm.lateral_y0_m + gain * |v_x|: 0.042 m at 0.2 m/s
+  lateral_y0_max_m: 0.048
+  final_step_max_m: 0.02        # stopping: plan the last phase once the planned |s_x| is below this
+  final_timeout_phases: 2.0     # last phase longer than this x nominal phase: stand anyway
+  # thesis 8.4 alternative x update (fit of the last positions, origin fixed) instead of eq. 5.15
+  alternative_x: false
+  alternative_window: 12        # samples of the least-squares fit (2 = thesis two-point: falls at 3 mm noise)
+  alternative_speed_gain: 0.5   # 0 = thesis step (speed neutral, only torso tilt regulates)
+  open_loop_after_s: 0.025      # node: no /walk/com_state for this long -> run the model open loop
 gait:
   max_forward_speed_mps: 0.20   # largest speed that walked 30 s on 3 of 3 noise seeds (bench/walk_speed.py; 0.25 falls)
   max_backward_speed_mps: 0.05  # -0.1 and -0.15 m/s fell in 3 of 4 closed-loop runs (2026-12-13); -0.05 walked 20 s
@@ -41,12 +54,6 @@ gait:
   auto_start: true              # a non-zero command starts walking from stand
   speed_control: true
   speed_measure: com            # PI input: com (thesis: mean CoM velocity) | stride (step / phase)
-  lateral_y0_gain_s: 0.035      # |x_0,y| = lipm.lateral_y0_m + gain * |v_x|: 0.042 m at 0.2 m/s
-  lateral_y0_max_m: 0.048
-  # thesis 8.4 alternative x update (fit of the last positions, origin fixed) instead of eq. 5.15
-  alternative_x: false
-  alternative_window: 12        # samples of the least-squares fit (2 = thesis two-point: falls at 3 mm noise)
-  alternative_speed_gain: 0.5   # 0 = thesis step (speed neutral, only torso tilt regulates)
 swing:
   step_height_m: 0.03           # swing apex; 0.02 scuffed the floor at 0.2 m/s in MuJoCo (fell within 10 s)
   reach_fraction: 0.9           # x/y/yaw target reached at 90 % of the phase, then held (0.8: 1 of 3 noise seeds survived 0.2 m/s, bench/walk_sweep.py)

@@ -3,8 +3,11 @@
 The same core objects that the nodes wrap (state estimator, walking engine with its LIPM,
 whole-body IK) are chained per DCM cycle exactly as the node graph chains them over topics:
 
-    sensors(k) → StateEstimator → WalkingEngine (LIPM, gait, swing foot, PI tilt)
-               → WholeBodyIk → joint command stamped t_k → SimRobot.step()
+    sensors(k) → StateEstimator → PendulumModel (LIPM) → WalkingEngine (gait, swing foot,
+               PI tilt) → WholeBodyIk → joint command stamped t_k → SimRobot.step()
+
+(:class:`nao_walk.walker.Walker` chains model and engine; the engine's gait command reaches
+the model one cycle later, as over /walk/gait_command.)
 
 Used for fast, deterministic tests and parameter sweeps (bench/), and as the reference the node
 graph is compared with. No rclpy here.
@@ -18,11 +21,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from nao_walk.fall_detector import FallDetector
-from nao_walk.gait import GaitState, WalkingEngine, WalkTargets
+from nao_walk.gait import GaitState, WalkTargets
 from nao_walk.state_estimation import Estimate, StateEstimator
 from nao_walk.walk_config import WalkConfig
 from nao_walk.ik_targets import SIDE_NAME, swing_matrix, torso_rpy
 from nao_walk.walk_kinematics import WalkKinematics
+from nao_walk.walker import Walker
 
 Array = NDArray[np.float64]
 @dataclass
@@ -42,7 +46,7 @@ class WalkController:
         c = self.config
         self.estimator = StateEstimator(tilt_params=c.tilt, com_params=c.com_filter,
                                         support_params=c.support)
-        self.engine = WalkingEngine(c.lipm, c.gait, c.swing, c.speed)
+        self.walker = Walker(c.lipm, c.gait, c.swing, c.speed, c.model)
         self.kinematics = WalkKinematics(self.estimator.kin, iterations=c.ik_iterations,
                                          tolerance_m=c.ik_tolerance_m, posture=posture)
         self.fall = FallDetector()
@@ -63,10 +67,10 @@ class WalkController:
         dt = 0.01 if self.last is None else t - self.last.targets.t
         if accel is not None:
             fallen = self.fall.update(accel, dt) or fallen
-        support = self.engine.i.side
+        support = self.walker.support
         origin = self._filter_origin()
         est = self.estimator.update(t, q_meas, gyro, accel, fsr, support, origin)
-        targets = self.engine.update(t, est.com, est.support, fallen=fallen)
+        targets = self.walker.update(t, est.com, est.support, fallen=fallen)
         q = self.kinematics.solve(SIDE_NAME[targets.support], targets.com, swing_matrix(targets),
                                   torso_rpy(targets), targets.torso_pitch, targets.arm_swing)
         out = ControllerOutput(q, targets.stiffness, est, targets,

@@ -1,23 +1,30 @@
 """Gait state machine and per-cycle walking targets (thesis 8.2; issue 4 section 3).
 
-``stand -> starting -> walking -> stopping -> stand`` (plus ``fallen``). Each cycle
-:meth:`WalkingEngine.update` takes the filtered CoM state (support-foot ground frame: origin on
-the floor below the support ankle, x forward along the foot, y left, z up) and returns
-:class:`WalkTargets` for the kinematics: CoM target and swing-sole pose relative to the support
-sole, torso tilt, arm hint. The CoM target is the LIPM prediction ``dead_time_s`` ahead
-(eq. 8.22); the support switches when the model time reaches ``t_e``.
+``stand -> starting -> walking -> stopping -> stand`` (plus ``fallen``). The pendulum itself
+runs in :class:`nao_walk.pendulum_model.PendulumModel` (the ``lipm_model`` node); the engine
+and the model talk once per cycle::
+
+    engine.gait_command() -> GaitCommand        (mode, ramped command, other sole's pose)
+    model.update(...)     -> PendulumOutput     (phase, CoM target, switch events)
+    engine.update(t, out) -> WalkTargets        (for the kinematics)
+
+:meth:`WalkingEngine.update` turns the model output into :class:`WalkTargets`: CoM target (the
+model's prediction ``dead_time_s`` ahead, eq. 8.22) and swing-sole pose relative to the
+support sole (support-foot ground frame: origin on the floor below the support ankle, x forward
+along the foot, y left, z up), torso tilt (PI speed control), arm hint.
 
 - starting: the CoM shifts (cosine blend, ``start_shift_s``) from the midline to the lateral
   reversal point ``|y0|`` of the first support foot, then the first phase starts at t = 0.
-- stopping: the command ramps to 0; then one phase is planned whose successor reverses on the
-  midline (``final``); in that last phase the swing foot stays down and the CoM comes to rest
-  between the feet at t = 0 -> stand.
+- stopping: the command ramps to 0; then the model plans one phase whose successor reverses on
+  the midline (``final``); in that last phase the swing foot stays down and the CoM comes to
+  rest between the feet at t = 0 (model output ``stood``) -> stand.
 - commands (REP-103 [m/s, m/s, rad/s]): non-finite -> ignored with a reason; clamped to the
   limits; ramped with the acceleration limits. A non-zero command starts walking
   (``auto_start``). Forward speed is additionally regulated by the PI torso pitch.
-- faults: no CoM measurement for ``sensor_timeout_s`` -> stop (model open loop) and no start
-  from stand until measurements arrive again; ``fallen`` ->
-  state ``fallen`` with ``stiffness = fallen_stiffness`` until :meth:`reset`.
+- faults: no closed-loop model output for ``sensor_timeout_s`` (estimator silent: the model
+  runs open loop) -> stop, and no start from stand until measurements arrive again; no model
+  output at all while walking -> stand at once with both feet down (``update(t, None)``);
+  ``fallen`` -> state ``fallen`` with ``stiffness = fallen_stiffness`` until :meth:`reset`.
 """
 from __future__ import annotations
 
@@ -26,7 +33,8 @@ from dataclasses import dataclass, field, replace
 from enum import Enum
 
 from nao_walk import lipm
-from nao_walk.lipm import ComState, LipmParams, PendulumPhase, Side, Status, Step, StepCommand
+from nao_walk.lipm import ComState, LipmParams, Side, Status, Step, StepCommand
+from nao_walk.pendulum_model import GaitCommand, GaitMode, PendulumOutput, inverse_step
 from nao_walk.speed_controller import PhaseVelocityMean, SpeedController, SpeedParams
 from nao_walk.swing_foot import FootPose, SwingParams, blend, phase_progress, swing_pose
 
@@ -70,15 +78,6 @@ class GaitParams:
     # step / phase duration sees the real shortfall, but the lean it then adds made every
     # tested gain set fall within 14 s (2026-12-13): kept as an option, not the default.
     speed_measure: str = 'com'
-    # lateral amplitude grows with forward speed: |x_0,y| = lipm.lateral_y0_m + gain * |v_x|,
-    # i.e. a faster cadence when walking faster (in MuJoCo 0.035 m walks in place for 30 s but
-    # reaches only 0.15 m/s at a 0.2 m/s command; 0.042 m tracks 0.2 m/s but drifts backwards and
-    # falls in place)
-    lateral_y0_gain_s: float = 0.0
-    lateral_y0_max_m: float = 0.048
-    alternative_x: bool = False      # thesis 8.4 x update instead of eq. 5.15
-    alternative_window: float = 12   # samples in its least-squares fit (2 = thesis two-point)
-    alternative_speed_gain: float = 0.5  # 0 = thesis step (speed only via torso tilt)
 
     def __post_init__(self) -> None:
         for name in self.__dataclass_fields__:
@@ -99,7 +98,7 @@ class GaitParams:
             if key in cls.__dataclass_fields__:
                 if key == 'speed_measure':
                     out[key] = str(val)
-                elif key in ('auto_start', 'speed_control', 'alternative_x'):
+                elif key in ('auto_start', 'speed_control'):
                     out[key] = bool(val)
                 else:
                     out[key] = float(val)
@@ -154,8 +153,7 @@ class WalkTargets:
 
 def _inverse(pose: FootPose) -> Step:
     """Pose of the current sole seen from the sole at ``pose`` (planar inverse)."""
-    c, s = math.cos(pose.yaw), math.sin(pose.yaw)
-    return Step(-(c * pose.x + s * pose.y), -(-s * pose.x + c * pose.y), -pose.yaw)
+    return inverse_step(Step(pose.x, pose.y, pose.yaw))
 
 
 def _ramp(cur: float, target: float, rate: float, dt: float) -> float:
@@ -166,24 +164,20 @@ def _ramp(cur: float, target: float, rate: float, dt: float) -> float:
 @dataclass
 class _Internal:
     side: Side = Side.LEFT
-    phase: PendulumPhase | None = None
     swing_start: FootPose = field(default_factory=lambda: FootPose(0.0, -0.1, 0.0, 0.0))
     swing_last: FootPose = field(default_factory=lambda: FootPose(0.0, -0.1, 0.0, 0.0))
-    elapsed: float = 0.0
     t_state: float = 0.0
-    final_next: bool = False
-    final_phase: bool = False
     com_hold: tuple[float, float] = (0.0, -0.05)
     t_start: float = 0.0
+    walk_requested: bool = False     # starting: weight shift done, waiting for the first phase
 
 
 class WalkingEngine:
-    """Orchestrates :mod:`lipm`, :mod:`swing_foot` and :mod:`speed_controller`."""
+    """Gait state machine, swing foot and PI speed control around a pendulum model."""
 
     def __init__(self, lipm_params: LipmParams | None = None, gait: GaitParams | None = None,
                  swing: SwingParams | None = None, speed: SpeedParams | None = None) -> None:
         self.lp = lipm_params or LipmParams()
-        self._plan_params: tuple[float, LipmParams] | None = None
         self.gp = gait or GaitParams()
         self.sp = swing or SwingParams()
         self.speed = SpeedController(speed)
@@ -197,7 +191,6 @@ class WalkingEngine:
         self._mean_vx = PhaseVelocityMean()
         self._reason = ''
         self.i = _Internal()
-        self._alt = lipm.AlternativeXEstimator(max(2, int(self.gp.alternative_window)))
         self._stand_pose()
 
     # --- commands -------------------------------------------------------------------------
@@ -235,15 +228,27 @@ class WalkingEngine:
         self._stand_pose()
         self._reason = 'reset'
 
+    def gait_command(self) -> GaitCommand:
+        """What the pendulum model should do next cycle (topic /walk/gait_command)."""
+        i = self.i
+        walking = self.state in (GaitState.WALKING, GaitState.STOPPING) or (
+            self.state == GaitState.STARTING and i.walk_requested)
+        mode = GaitMode.IDLE
+        if walking:
+            mode = GaitMode.STOP if self._stop_requested else GaitMode.WALK
+        small = abs(self.cmd.vx) + abs(self.cmd.vy) < self.gp.stop_speed_eps_mps
+        return GaitCommand(mode=mode, command=self.cmd, support=i.side,
+                           other_sole=Step(i.swing_last.x, i.swing_last.y, i.swing_last.yaw),
+                           final_allowed=self._stop_requested and small)
+
     # --- per cycle ------------------------------------------------------------------------
-    def update(self, t: float, com: ComState | None = None, com_side: Side | None = None,
+    def update(self, t: float, pendulum: PendulumOutput | None = None,
                fallen: bool = False) -> WalkTargets:
-        """One control cycle at time ``t`` [s] (node clock) with the filtered CoM state given
-        in the ground frame of ``com_side`` (default: the engine's support side)."""
+        """One control cycle at time ``t`` [s] (node clock) with the pendulum model's output
+        of this cycle (None: no model output arrived)."""
         dt = 0.0 if self._t_prev is None or not math.isfinite(t) else min(max(t - self._t_prev, 0.0), 0.1)
         self._t_prev = t if math.isfinite(t) else self._t_prev
-        meas = self._measurement(com, com_side)
-        if meas is not None:
+        if pendulum is not None and pendulum.closed_loop:
             self._t_sensor = t
         elif (self.state in (GaitState.STARTING, GaitState.WALKING, GaitState.STOPPING)
               and (self._t_sensor is None or t - self._t_sensor > self.gp.sensor_timeout_s)):
@@ -252,6 +257,7 @@ class WalkingEngine:
         if fallen and self.state != GaitState.FALLEN:
             self.state, self._reason = GaitState.FALLEN, 'fall detected: walking stopped'
         if self.state == GaitState.FALLEN:
+            self.i.walk_requested = False
             return self._targets(t, None, False, None, stiffness=self.gp.fallen_stiffness)
         target = StepCommand() if self._stop_requested else self.cmd_target
         g = self.gp
@@ -261,20 +267,8 @@ class WalkingEngine:
         if self.state == GaitState.STAND:
             return self._stand(t, dt)
         if self.state == GaitState.STARTING:
-            return self._starting(t, meas)
-        return self._walking(t, dt, meas)
-
-    def _planning_params(self) -> LipmParams:
-        """Pendulum parameters for the current command (speed-dependent lateral amplitude)."""
-        g = self.gp
-        y0 = min(self.lp.lateral_y0_m + g.lateral_y0_gain_s * abs(self.cmd.vx),
-                 max(g.lateral_y0_max_m, self.lp.lateral_y0_m))
-        if y0 == self.lp.lateral_y0_m:
-            return self.lp
-        key = round(y0, 5)
-        if self._plan_params is None or self._plan_params[0] != key:
-            self._plan_params = (key, replace(self.lp, lateral_y0_m=key))
-        return self._plan_params[1]
+            return self._starting(t, dt, pendulum)
+        return self._walking(t, dt, pendulum)
 
     # --- states ---------------------------------------------------------------------------
     def _stand_pose(self) -> None:
@@ -314,7 +308,7 @@ class WalkingEngine:
         self._stop_requested = False
         return self._targets(t, None, True, com)
 
-    def _starting(self, t: float, meas: ComState | None) -> WalkTargets:
+    def _starting(self, t: float, dt: float, p: PendulumOutput | None) -> WalkTargets:
         i = self.i
         if i.t_state == 0.0:
             i.t_start = t
@@ -325,121 +319,79 @@ class WalkingEngine:
         com = (mid[0] * (1.0 - b), mid[1] + b * (y_start - mid[1]))
         if self._stop_requested:
             self.state, i.t_state, i.com_hold = GaitState.STAND, 0.0, com
-            self._stop_requested = False
+            self._stop_requested = i.walk_requested = False
             return self._targets(t, None, True, com)
         if b < 1.0:
             return self._targets(t, None, True, com)
-        self.state, self._reason = GaitState.WALKING, 'walking'
-        start = meas if meas is not None else ComState(0.0, y_start, 0.0, 0.0)
-        self._begin_phase(start, None)
-        return self._walking(t, 0.0, meas)
+        if p is not None and p.active and p.side == i.side:
+            self.state, self._reason, i.walk_requested = GaitState.WALKING, 'walking', False
+            self._mean_vx.reset()
+            return self._walking(t, 0.0, p)
+        i.walk_requested = True   # the model begins the first phase on the next cycle
+        return self._targets(t, None, True, com)
 
-    def _begin_phase(self, com: ComState, prev: PendulumPhase | None) -> None:
+    def _walking(self, t: float, dt: float, p: PendulumOutput | None) -> WalkTargets:
         i = self.i
-        i.elapsed = 0.0
-        i.phase = lipm.update_from_measurement(self._planning_params(), i.side, com, self.cmd, None,
-                                               final=i.final_next,
-                                               step_override=self._final_step(),
-                                               x_fit=self._x_fit(com, None),
-                                               alt_speed_gain=self.gp.alternative_speed_gain)
-        self._mean_vx.reset()
-
-    def _x_fit(self, com: ComState, ph: PendulumPhase | None) -> tuple[float, float] | None:
-        """(x0, x0') for the 8.4 alternative, None when it is off or not yet fitted."""
-        if not self.gp.alternative_x or self._t_prev is None:
-            return None
-        k = self.lp.k
-        y0, t_model, _ = lipm.fit_y(com.y - lipm.origin_y(self.lp, self.i.side), com.vy, k,
-                                    self.i.side, self.lp.min_lateral_y0_m)
-        fit = self._alt.fit(self._t_prev, t_model, k)
-        return fit if all(math.isfinite(v) for v in fit) else None
-
-    def _final_step(self) -> Step | None:
-        i = self.i
-        if not i.final_phase:
-            return None
-        return Step(i.swing_last.x, i.swing_last.y, i.swing_last.yaw)
-
-    def _walking(self, t: float, dt: float, meas: ComState | None) -> WalkTargets:
-        i = self.i
-        ph = i.phase
-        k = self.lp.k
-        i.elapsed += dt
-        if meas is None:  # open loop: the model is its own measurement
-            meas = lipm.com_at(ph, ph.t + dt, k)
-        if self._stop_requested and abs(self.cmd.vx) + abs(self.cmd.vy) < self.gp.stop_speed_eps_mps \
-                and not i.final_phase and abs(ph.step.x) < 0.02:
-            i.final_next = True
-        if self._stop_requested:
-            self.state = GaitState.STOPPING
-        if self.gp.alternative_x and self._t_prev is not None:
-            self._alt.add(self._t_prev, meas.x)
-        ph = lipm.update_from_measurement(self._planning_params(), i.side, meas, self.cmd, ph,
-                                          final=i.final_next or i.final_phase,
-                                          step_override=self._final_step(),
-                                          x_fit=self._x_fit(meas, ph),
-                                          alt_speed_gain=self.gp.alternative_speed_gain)
-        i.phase = ph
-        self._mean_vx.add(meas.vx, dt)
-        switched, last = False, None
-        if i.final_phase and i.elapsed > 2.0 * self.lp.nominal_phase_s:
-            ph = replace(ph, t=0.0)  # CoM held off the midline: stand anyway
-        if i.final_phase and ph.t >= 0.0:
+        if p is not None and p.stood:
             self.state, i.t_state, self._stop_requested = GaitState.STAND, 0.0, False
-            i.final_phase = i.final_next = False
-            i.com_hold = (meas.x, meas.y)
+            i.com_hold = (p.measured.x, p.measured.y)
             self.speed.reset()
             self._reason = 'stopped'
-            return self._targets(t, None, True, (meas.x, meas.y))
-        if not i.final_phase and (ph.t_e - ph.t <= 0.5 * max(dt, 0.01)
-                                  or ph.status & Status.SWITCH_NOW):
-            switched, last = True, ph.step
+            return self._targets(t, None, True, i.com_hold)
+        if p is None or not p.active:
+            # no pendulum model: stand where we are, swing foot put down in place
+            self.state, i.t_state, self._stop_requested = GaitState.STAND, 0.0, False
+            i.swing_start = i.swing_last = FootPose(i.swing_last.x, i.swing_last.y, 0.0,
+                                                    i.swing_last.yaw)
+            self.speed.reset()
+            self._reason = 'no pendulum model output: standing'
+            return self._targets(t, None, True, i.com_hold)
+        if self._stop_requested:
+            self.state = GaitState.STOPPING
+        self._mean_vx.add(p.measured.vx, dt)
+        last = None
+        if p.switched or p.side != i.side:
+            last = p.last_step if p.last_step is not None else _inverse(i.swing_last)
             if self.gp.speed_control and self._mean_vx.duration > 0:
                 v_phase = (last.x / self._mean_vx.duration if self.gp.speed_measure == 'stride'
                            else self._mean_vx.mean)
                 self.speed.update_phase(v_phase, self.cmd.vx, self._mean_vx.duration)
-            c, s = math.cos(last.theta), math.sin(last.theta)
-            i.swing_start = FootPose(-(c * last.x + s * last.y), -(-s * last.x + c * last.y),
-                                     0.0, -last.theta)
-            i.swing_last = i.swing_start
-            i.side = i.side.other
-            i.final_phase, i.final_next = i.final_next, False
-            new = lipm.to_next_frame(last, meas)
-            self._alt.seed(t, new.x, new.vx, self.lp.k, max(dt, 0.01))
-            self._begin_phase(new, ph)
-            ph = i.phase
-        return self._targets(t, ph, False, None, switched=switched, last=last, dt=dt)
+            back = inverse_step(last)
+            i.swing_start = i.swing_last = FootPose(back.x, back.y, 0.0, back.theta)
+            i.side = p.side
+            self._mean_vx.reset()
+        return self._targets(t, p, False, None, switched=last is not None, last=last, dt=dt)
 
     # --- outputs --------------------------------------------------------------------------
-    def _targets(self, t: float, ph: PendulumPhase | None, double: bool,
+    def _targets(self, t: float, p: PendulumOutput | None, double: bool,
                  com_xy: tuple[float, float] | None, stiffness: float = 1.0,
                  switched: bool = False, last: Step | None = None, dt: float = 0.0) -> WalkTargets:
         i = self.i
-        k, z = self.lp.k, self.lp.com_height_m
+        z = self.lp.com_height_m
         pitch = self.gp.torso_pitch_offset_rad + (self.speed.output if self.gp.speed_control else 0.0)
-        if ph is None:
+        if p is None:
             xy = com_xy if com_xy is not None else i.com_hold
             vel, model_v, progress = (0.0, 0.0), (0.0, 0.0), 0.0
             step, origin, times, status = Step(i.swing_last.x, i.swing_last.y, i.swing_last.yaw), \
                 (0.0, 0.0), (0.0, 0.0, 0.0), Status.OK
             swing = FootPose(i.swing_last.x, i.swing_last.y, 0.0, i.swing_last.yaw)
         else:
-            pred, _ = lipm.predict(ph, self.lp.dead_time_s, k)
-            now = lipm.com_at(ph, ph.t, k)
-            xy, vel, model_v = (pred.x, pred.y), (pred.vx, pred.vy), (now.vx, now.vy)
-            progress = phase_progress(i.elapsed + self.lp.dead_time_s,
-                                      ph.remaining_s - self.lp.dead_time_s)
-            target = FootPose(ph.step.x, ph.step.y, 0.0, ph.step.theta)
-            raw = swing_pose(i.swing_start, target, progress, self.sp, lift=not i.final_phase)
-            if i.final_phase:
+            pred = p.prediction
+            xy, vel = (pred.x, pred.y), (pred.vx, pred.vy)
+            model_v = (p.model_now.vx, p.model_now.vy)
+            progress = phase_progress(p.elapsed_s + self.lp.dead_time_s,
+                                      p.remaining_s - self.lp.dead_time_s)
+            target = FootPose(p.step.x, p.step.y, 0.0, p.step.theta)
+            raw = swing_pose(i.swing_start, target, progress, self.sp, lift=not p.final_phase)
+            if p.final_phase:
                 raw = i.swing_last
             vmax, h = self.gp.max_swing_speed_mps, max(dt, 0.01)
             swing = FootPose(_ramp(i.swing_last.x, raw.x, vmax, h),
                              _ramp(i.swing_last.y, raw.y, vmax, h), raw.z, raw.yaw)
             i.swing_last = swing
-            step, origin, status = ph.step, ph.origin, ph.status
-            times = (ph.t, ph.t_b, ph.t_e)
-        i.com_hold = xy if ph is not None else i.com_hold
+            step, origin, status = p.step, p.origin, p.status
+            times = (p.phase_time, p.t_b, p.t_e)
+            i.com_hold = xy
         sup_x = 0.0
         left_x, right_x = (sup_x, swing.x) if i.side == Side.LEFT else (swing.x, sup_x)
         arm = self.gp.arm_swing_rad_per_m * (right_x - left_x)
@@ -450,18 +402,3 @@ class WalkingEngine:
             t_e=times[2], progress=progress, step=step, origin=origin, model_velocity=model_v,
             command=self.cmd, status=status, switched=switched, last_step=last,
             reason=self._reason)
-
-    def _measurement(self, com: ComState | None, com_side: Side | None) -> ComState | None:
-        """CoM in the engine's support frame. A state given in the other sole's ground frame
-        (estimator one cycle behind a switch, or another reference foot in double support) is
-        transformed with that sole's current pose ``P``: ``p = P_xy + R(P_yaw) p_other``."""
-        if com is None or not isinstance(com, ComState) or not com.is_plausible():
-            return None
-        i = self.i
-        if com_side is None or com_side == i.side:
-            return com
-        return lipm.to_next_frame(_inverse(i.swing_last), com)
-
-    @property
-    def phase(self) -> PendulumPhase | None:
-        return self.i.phase

@@ -72,6 +72,7 @@ class NodeEntry:
 DEFAULT_NODES: tuple[NodeEntry, ...] = (
     NodeEntry('sim_bridge', 'nao_sim_bridge.bridge_node', 'bridge', use_sim_time=False),
     NodeEntry('state_estimator', 'nao_walk.state_estimator_node', 'walking'),
+    NodeEntry('lipm_model', 'nao_walk.lipm_model_node', 'walking'),
     NodeEntry('walking_engine', 'nao_walk.walking_engine_node', 'walking'),
     NodeEntry('kinematics', 'nao_walk.kinematics_node', 'walking'),
     NodeEntry('nao_logger', 'nao_logger.logger_node', 'logger'),

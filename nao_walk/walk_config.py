@@ -1,6 +1,7 @@
 """All walking parameters in one object, loaded from ``config/walk.yaml``.
 
-Sections (each optional; missing keys keep the dataclass defaults): ``lipm``, ``gait``,
+Sections (each optional; missing keys keep the dataclass defaults): ``lipm``, ``lipm_model``,
+``gait``,
 ``swing``, ``speed``, ``tilt_filter``, ``com_filter``, ``support``, ``kinematics``. An unknown
 section or key raises :class:`WalkConfigError` (a typo must not silently keep a default).
 """
@@ -11,6 +12,7 @@ from dataclasses import dataclass, field, fields
 from nao_walk.com_filter import ComFilterParams
 from nao_walk.gait import GaitParams
 from nao_walk.lipm import LipmParams
+from nao_walk.pendulum_model import PendulumModelParams
 from nao_walk.resources import ResourceNotFoundError, load_config
 from nao_walk.speed_controller import SpeedParams
 from nao_walk.support_foot import SupportParams
@@ -22,7 +24,7 @@ class WalkConfigError(ValueError):
     """Unknown section or key, or a value of the wrong type."""
 
 
-SECTIONS = {'lipm': LipmParams, 'gait': GaitParams, 'swing': SwingParams, 'speed': SpeedParams,
+SECTIONS = {'lipm': LipmParams, 'lipm_model': PendulumModelParams, 'gait': GaitParams, 'swing': SwingParams, 'speed': SpeedParams,
             'tilt_filter': TiltFilterParams, 'com_filter': ComFilterParams,
             'support': SupportParams}
 KINEMATICS_KEYS = {'ik_iterations': int, 'ik_tolerance_m': float}
@@ -50,6 +52,7 @@ def _build(section: str, cfg: dict | None):
 @dataclass(frozen=True)
 class WalkConfig:
     lipm: LipmParams = field(default_factory=LipmParams)
+    model: PendulumModelParams = field(default_factory=PendulumModelParams)
     gait: GaitParams = field(default_factory=GaitParams)
     swing: SwingParams = field(default_factory=SwingParams)
     speed: SpeedParams = field(default_factory=SpeedParams)
@@ -67,7 +70,8 @@ class WalkConfig:
         kin = dict(cfg.get('kinematics') or {})
         if set(kin) - set(KINEMATICS_KEYS):
             raise WalkConfigError(f'unknown keys in kinematics: {sorted(set(kin) - set(KINEMATICS_KEYS))}')
-        return cls(lipm=_build('lipm', cfg.get('lipm')), gait=_build('gait', cfg.get('gait')),
+        return cls(lipm=_build('lipm', cfg.get('lipm')),
+                   model=_build('lipm_model', cfg.get('lipm_model')), gait=_build('gait', cfg.get('gait')),
                    swing=_build('swing', cfg.get('swing')), speed=_build('speed', cfg.get('speed')),
                    tilt=_build('tilt_filter', cfg.get('tilt_filter')),
                    com_filter=_build('com_filter', cfg.get('com_filter')),

@@ -1,11 +1,12 @@
-"""``walking_engine``: gait state machine + 3D-LIPM + swing foot + PI speed control.
+"""``walking_engine``: gait state machine + swing foot + PI speed control.
 
-Runs :class:`nao_walk.gait.WalkingEngine` (which plans with :mod:`nao_walk.lipm`) once per
-/walk/com_state message and publishes, with the same stamp:
+Runs :class:`nao_walk.gait.WalkingEngine` once per /walk/lipm message (the pendulum model's
+output from ``lipm_model``) and publishes, with the stamp of the sensor cycle it answers:
 
+- /walk/gait_command (std_msgs/Float64MultiArray, layout
+  ``nao_logger.walk_topics.GAIT_COMMAND_FIELDS``) for ``lipm_model``'s next cycle;
 - /walk/targets (trajectory_msgs/MultiDOFJointTrajectory, layout in :mod:`nao_walk.targets_msg`)
   for the kinematics node;
-- /walk/lipm (std_msgs/Float64MultiArray, layout ``nao_logger.walk_topics.LIPM_FIELDS``);
 - /walk/torso_tilt (std_msgs/Float64): the speed controller's torso lean [rad];
 - /walk/gait_state (std_msgs/String): stand | starting | walking | stopping | fallen.
 
@@ -13,9 +14,10 @@ Services (std_srvs/Trigger): /walk/start (walk in place until a /cmd_vel arrives
 /walk/reset (leave 'fallen' for 'stand', e.g. after /sim/reset).
 
 Commands: /cmd_vel (geometry_msgs/Twist: linear.x, linear.y [m/s], angular.z [rad/s]);
-non-finite values are ignored with a warning, large ones clamped to the gait limits. If no
-/walk/com_state arrives for ``sensor_timeout_s`` (node clock, 100 Hz check) the engine stops open
-loop and stands.
+non-finite values are ignored with a warning, large ones clamped to the gait limits. If the
+model's output is open loop (no CoM state) for ``sensor_timeout_s`` the engine stops walking; if
+no /walk/lipm arrives at all for ``sensor_timeout_s`` (node clock, 100 Hz check) it stands at
+once with both feet down.
 
 Faults: /imu feeds :class:`nao_walk.fall_detector.FallDetector` (accelerometer tilt above
 ``fall.tilt_limit_rad`` for ``fall.hold_s``): a fall stops walking and requests
@@ -25,8 +27,8 @@ from __future__ import annotations
 
 import math
 
+from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Twist
-from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu
 from rclpy.node import Node
 from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension, String
@@ -37,13 +39,9 @@ from nao_logger import walk_topics as wt
 from nao_walk.fall_detector import FallDetector, FallParams
 from nao_walk.gait import WalkingEngine, WalkTargets
 from nao_walk.ik_targets import SIDE_NAME, swing_matrix, torso_rpy
-from nao_walk.lipm import ComState, Side
-from nao_walk.ros_io import (CONTROL_QOS, declare_section, spin_node, stamp_s,
-                              walk_config_parameters)
+from nao_walk.lipm_msg import LipmMessageError, pack_command, unpack
+from nao_walk.ros_io import CONTROL_QOS, declare_section, spin_node, stamp_s, walk_config_parameters
 from nao_walk.targets_msg import encode
-
-FRAME_SIDE = {'l_sole': Side.LEFT, 'r_sole': Side.RIGHT}
-
 
 class WalkingEngineNode(Node):
     def __init__(self) -> None:
@@ -60,12 +58,13 @@ class WalkingEngineNode(Node):
         self.engine = WalkingEngine(cfg.lipm, cfg.gait, cfg.swing, cfg.speed)
         self.sensor_timeout_s = cfg.gait.sensor_timeout_s
         self._last_state_t: float | None = None
+        self._last_gait_state = None
         self.pub_targets = self.create_publisher(MultiDOFJointTrajectory, '/walk/targets',
                                                  CONTROL_QOS)
-        self.pub_lipm = self.create_publisher(Float64MultiArray, wt.LIPM, CONTROL_QOS)
+        self.pub_command = self.create_publisher(Float64MultiArray, wt.GAIT_COMMAND, CONTROL_QOS)
         self.pub_tilt = self.create_publisher(Float64, wt.TORSO_TILT, CONTROL_QOS)
         self.pub_state = self.create_publisher(String, '/walk/gait_state', CONTROL_QOS)
-        self.create_subscription(Odometry, wt.COM_STATE, self._on_com_state, CONTROL_QOS)
+        self.create_subscription(Float64MultiArray, wt.LIPM, self._on_lipm, CONTROL_QOS)
         self.create_subscription(Twist, wt.CMD_VEL, self._on_cmd_vel, CONTROL_QOS)
         self.create_subscription(Imu, '/imu', self._on_imu, CONTROL_QOS)
         self.create_service(Trigger, '/walk/start', self._on_start)
@@ -110,44 +109,42 @@ class WalkingEngineNode(Node):
             self.get_logger().error(f'fall detected (torso tilt {self.fall.tilt_rad:.2f} rad from '
                                     'the accelerometer): walking stopped, stiffness lowered')
 
-    def _on_com_state(self, msg: Odometry) -> None:
-        side = FRAME_SIDE.get(msg.header.frame_id)
-        p, v = msg.pose.pose.position, msg.twist.twist.linear
-        com = ComState(p.x, p.y, v.x, v.y)
-        if side is None or not com.is_finite():
-            self.get_logger().warning('rejected /walk/com_state (frame or values)',
-                                      throttle_duration_sec=2.0)
+    def _on_lipm(self, msg: Float64MultiArray) -> None:
+        try:
+            out, ns = unpack(msg.data)
+        except LipmMessageError as exc:
+            self.get_logger().warning(f'rejected /walk/lipm: {exc}', throttle_duration_sec=2.0)
             return
-        t = stamp_s(msg.header.stamp)
-        self._last_state_t = t
-        targets = self.engine.update(t, com, side, fallen=self.fall.fallen)
-        self._publish(msg.header.stamp, targets)
+        self._last_state_t = out.t
+        targets = self.engine.update(out.t, out, fallen=self.fall.fallen)
+        stamp = Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+        self._publish(stamp, targets)
 
     def _watchdog(self) -> None:
         now = self.get_clock().now().nanoseconds * 1e-9
         if self._last_state_t is None or now - self._last_state_t <= self.sensor_timeout_s:
             return
-        if self.engine.state.value in ('walking', 'starting'):
-            self.get_logger().warning('no /walk/com_state for '
-                                      f'{now - self._last_state_t:.2f} s: stopping',
-                                      throttle_duration_sec=2.0)
-        targets = self.engine.update(now, None, None, fallen=self.fall.fallen)
+        if self.engine.state.value in ('walking', 'starting', 'stopping'):
+            self.get_logger().warning(f'no /walk/lipm for {now - self._last_state_t:.2f} s: '
+                                      'standing', throttle_duration_sec=2.0)
+        targets = self.engine.update(now, None, fallen=self.fall.fallen)
         self._publish(self.get_clock().now().to_msg(), targets)
 
     def _publish(self, stamp, tg: WalkTargets) -> None:
+        command = Float64MultiArray()
+        command.layout.dim = [MultiArrayDimension(label='gait_command', size=wt.GAIT_COMMAND_SIZE,
+                                                  stride=wt.GAIT_COMMAND_SIZE)]
+        command.data = pack_command(self.engine.gait_command())
+        self.pub_command.publish(command)
         self.pub_targets.publish(encode(stamp, SIDE_NAME[tg.support], tg.com, tg.com_velocity,
                                         swing_matrix(tg), torso_rpy(tg), tg.torso_pitch,
                                         tg.arm_swing, tg.stiffness))
-        lipm = Float64MultiArray()
-        lipm.layout.dim = [MultiArrayDimension(label='lipm', size=wt.LIPM_SIZE,
-                                               stride=wt.LIPM_SIZE)]
-        lipm.data = [float(v) for v in (
-            tg.phase_time, tg.t_b, tg.t_e, tg.origin[0], tg.origin[1], tg.step.x, tg.step.y,
-            tg.step.theta, tg.model_velocity[0], tg.model_velocity[1], tg.com[0], tg.com[1],
-            int(tg.support))]
-        self.pub_lipm.publish(lipm)
         self.pub_tilt.publish(Float64(data=float(tg.torso_pitch)))
         self.pub_state.publish(String(data=tg.state.value))
+        if tg.state != self._last_gait_state:
+            self.get_logger().info(f'gait {getattr(self._last_gait_state, "value", "-")} -> '
+                                   f'{tg.state.value}: {tg.reason}')
+            self._last_gait_state = tg.state
 
 
 def main(args=None) -> int:

@@ -4,6 +4,7 @@ from __future__ import annotations
 import pytest
 
 from nao_logger import fields as F
+from nao_logger import walk_topics as wt
 from nao_logger.selection import SelectionError, TopicSelection, split_patterns
 from nao_logger.synthetic import sample_messages
 
@@ -54,7 +55,7 @@ def test_field_expansion():
     assert twist[0] == '/cmd_vel.linear.x' and len(twist) == 6
     odom = [p.text for p in F.expand(s['/sim/ground_truth/torso'], F.parse('/sim/ground_truth/torso'))]
     assert '/sim/ground_truth/torso.pose.pose.position.x' in odom and not any('covariance' in n for n in odom)
-    assert len(F.expand(s['/walk/lipm'], F.parse('/walk/lipm'))) == 13
+    assert len(F.expand(s['/walk/lipm'], F.parse('/walk/lipm'))) == wt.LIPM_SIZE
 
 
 @pytest.mark.parametrize('path, msg', [

@@ -16,7 +16,7 @@ def _walk(duration_s, push=None, push_at_s=5.0, push_duration_s=0.1):
 
     def schedule(t, sim, ctl):
         if abs(t - 1.0) < 1e-6:
-            ctl.engine.request_start()
+            ctl.walker.request_start()
         if push is not None and abs(t - push_at_s) < 1e-6:
             sim.push(push, duration_s=push_duration_s)
         if sim.fallen:
@@ -73,7 +73,7 @@ def test_a_fall_is_detected_from_the_accelerometer_and_lowers_stiffness():
 
     def schedule(t, sim, ctl):
         if abs(t - 1.0) < 1e-6:
-            ctl.engine.request_start()
+            ctl.walker.request_start()
         if abs(t - 3.0) < 1e-6:
             sim.push((0.0, 60.0, 0.0), duration_s=0.3)
         if ctl.last is not None:
@@ -83,7 +83,7 @@ def test_a_fall_is_detected_from_the_accelerometer_and_lowers_stiffness():
     log = run(sim, ctl, 6.0, schedule)
     assert log.fallen                                  # ground truth: it really fell
     assert states[-1] == 'fallen'                      # ... and the controller noticed
-    assert stiffness[-1] == pytest.approx(ctl.engine.gp.fallen_stiffness)
+    assert stiffness[-1] == pytest.approx(ctl.walker.gp.fallen_stiffness)
     first = states.index('fallen') * 0.01 + 0.01
     assert first - log.fall_time_s < 1.0               # within a second of the ground truth
 
@@ -93,7 +93,7 @@ def test_walks_forward_at_0p2_mps_for_20_s():
 
     def schedule(t, sim, ctl):
         if abs(t - 1.0) < 1e-6:
-            ctl.engine.set_command(0.2)
+            ctl.walker.set_command(0.2)
         if sim.fallen:
             raise StopIteration
 

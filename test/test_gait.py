@@ -6,7 +6,9 @@ import math
 import numpy as np
 import pytest
 
-from nao_walk.gait import GaitError, GaitParams, GaitState, WalkingEngine
+from nao_walk.gait import GaitError, GaitParams, GaitState
+from nao_walk.pendulum_model import PendulumModelParams
+from nao_walk.walker import Walker
 from nao_walk.lipm import ComState, Side, Status, Step, flow, to_next_frame
 
 DT = 0.01
@@ -16,7 +18,7 @@ class IdealPlant:
     """World-frame point mass: LIPM about the engine's origin in single support; follows the
     CoM target kinematically in double support (quasi-static weight shift)."""
 
-    def __init__(self, engine: WalkingEngine) -> None:
+    def __init__(self, engine: Walker) -> None:
         self.e = engine
         self.foot = [0.0, 0.05, 0.0]     # support sole world pose (x, y, yaw), left foot
         self.com = [0.0, 0.0, 0.0, 0.0]
@@ -53,14 +55,14 @@ def run(engine, plant, t0, seconds, events=None, measure=True):
         if events and n in events:
             events[n](engine, plant)
         meas = plant.measured() if measure else None
-        tg = engine.update(t, meas, engine.i.side)
+        tg = engine.update(t, meas, engine.support)
         plant.apply(tg)
         out.append((tg, list(plant.com)))
     return out
 
 
 def test_start_walk_stop_cycle_on_ideal_lipm():
-    e = WalkingEngine()
+    e = Walker()
     plant = IdealPlant(e)
     assert e.set_command(0.2).accepted
     log = run(e, plant, 0.0, 10.0)
@@ -95,7 +97,7 @@ def test_start_walk_stop_cycle_on_ideal_lipm():
 
 
 def test_command_validation_and_clamping():
-    e = WalkingEngine(gait=GaitParams(auto_start=False))
+    e = Walker(gait=GaitParams(auto_start=False))
     r = e.set_command(float('nan'), 0.0, 0.0)
     assert not r.accepted and 'non-finite' in r.reason
     r = e.set_command(1e9, -1e9, float('-inf'))
@@ -117,7 +119,7 @@ def test_command_validation_and_clamping():
 
 
 def test_sensor_timeout_stops_and_stands():
-    e = WalkingEngine()
+    e = Walker()
     plant = IdealPlant(e)
     e.set_command(0.1)
     run(e, plant, 0.0, 3.0)
@@ -134,14 +136,14 @@ def test_sensor_timeout_stops_and_stands():
 
 
 def test_fall_lowers_stiffness_until_reset():
-    e = WalkingEngine()
+    e = Walker()
     plant = IdealPlant(e)
     e.set_command(0.1)
     run(e, plant, 0.0, 2.0)
-    tg = e.update(2.0, plant.measured(), e.i.side, fallen=True)
+    tg = e.update(2.0, plant.measured(), e.support, fallen=True)
     assert tg.state == GaitState.FALLEN and tg.stiffness == e.gp.fallen_stiffness
     assert 'fall' in tg.reason
-    tg = e.update(2.01, plant.measured(), e.i.side)
+    tg = e.update(2.01, plant.measured(), e.support)
     assert tg.state == GaitState.FALLEN
     e.reset()
     tg = e.update(2.02, None)
@@ -149,29 +151,30 @@ def test_fall_lowers_stiffness_until_reset():
 
 
 def test_measurement_in_other_sole_frame_is_transformed():
-    e = WalkingEngine()
+    e = Walker()
     plant = IdealPlant(e)
     e.set_command(0.2)
     log = run(e, plant, 0.0, 3.0)
     cur = plant.measured()
     # the estimator reports the CoM relative to the other (swing) sole at its current pose
-    sw = e.i.swing_last
+    sw = e.engine.i.swing_last
     c, s = math.cos(sw.yaw), math.sin(sw.yaw)
     dx, dy = cur.x - sw.x, cur.y - sw.y
     other = ComState(c * dx + s * dy, -s * dx + c * dy, c * cur.vx + s * cur.vy,
                      -s * cur.vx + c * cur.vy)
-    got = e._measurement(other, e.i.side.other)
+    got = e.model._measurement(other, e.support.other, e.engine.gait_command())
     assert (got.x, got.y, got.vx, got.vy) == pytest.approx((cur.x, cur.y, cur.vx, cur.vy))
     assert to_next_frame(Step(0.1, 0.0, 0.0), ComState(0.1, 0, 0, 0)).x == pytest.approx(0.0)
     # double support: CoM given relative to the right sole while the engine references the left
-    s2 = WalkingEngine()
-    got = s2._measurement(ComState(0.0, 0.05, 0.0, 0.0), Side.RIGHT)
+    s2 = Walker()
+    got = s2.model._measurement(ComState(0.0, 0.05, 0.0, 0.0), Side.RIGHT,
+                                s2.engine.gait_command())
     assert (got.x, got.y) == pytest.approx((0.0, -0.05))
     assert to_next_frame(Step(0.1, 0.0, 0.0), ComState(0.1, 0, 0, 0)).x == pytest.approx(0.0)
 
 
 def test_side_step_and_turn_move_the_robot():
-    e = WalkingEngine()
+    e = Walker()
     plant = IdealPlant(e)
     e.set_command(0.0, 0.05, 0.3)
     run(e, plant, 0.0, 8.0)
@@ -182,7 +185,7 @@ def test_side_step_and_turn_move_the_robot():
 
 
 def test_lateral_push_in_gait_lengthens_phase():
-    e = WalkingEngine()
+    e = Walker()
     plant = IdealPlant(e)
     e.set_command(0.0)
     e.request_start()
@@ -191,7 +194,7 @@ def test_lateral_push_in_gait_lengthens_phase():
     nominal = np.median(np.diff(sw0[3:])) * DT
 
     def push(engine, p):   # towards the support foot, at the lateral reversal
-        side = float(engine.i.side)
+        side = float(engine.support)
         p.com[3] += side * 0.15
     # wait for the next phase start and push near t = 0 of the phase
     log = []
@@ -239,7 +242,7 @@ def test_noisy_closed_loop_with_com_filter(sigma):
     """5 mm CoM measurement noise through the CoM Kalman filter: walks 20 s at 0.2 m/s."""
     from nao_walk.com_filter import ComFilter, ComFilterParams
     rng = np.random.default_rng(11)
-    e = WalkingEngine()
+    e = Walker()
     plant = IdealPlant(e)
     f = ComFilter(ComFilterParams(r_pos_m2=sigma ** 2))
     e.set_command(0.2)
@@ -250,7 +253,7 @@ def test_noisy_closed_loop_with_com_filter(sigma):
         z = (m.x + rng.normal(0, sigma), m.y + rng.normal(0, sigma))
         walking = e.state in (GaitState.WALKING, GaitState.STOPPING) and e.phase is not None
         st = f.step(z, DT, e.phase.origin if walking else None)
-        tg = e.update(n * DT, st, e.i.side)
+        tg = e.update(n * DT, st, e.support)
         if tg.switched:
             f.reframe(tg.last_step)
         plant.apply(tg)
@@ -268,7 +271,7 @@ def test_alternative_x_update_walks_under_noise():
     from nao_walk.com_filter import ComFilter, ComFilterParams
     sigma = 0.003
     rng = np.random.default_rng(3)
-    e = WalkingEngine(gait=GaitParams(alternative_x=True))
+    e = Walker(model=PendulumModelParams(alternative_x=True))
     plant = IdealPlant(e)
     f = ComFilter(ComFilterParams(r_pos_m2=sigma ** 2))
     e.request_start()
@@ -278,7 +281,7 @@ def test_alternative_x_update_walks_under_noise():
         z = (m.x + rng.normal(0, sigma), m.y + rng.normal(0, sigma))
         walking = e.state in (GaitState.WALKING, GaitState.STOPPING) and e.phase is not None
         st = f.step(z, DT, e.phase.origin if walking else None)
-        tg = e.update(n * DT, st, e.i.side)
+        tg = e.update(n * DT, st, e.support)
         if tg.switched:
             f.reframe(tg.last_step)
         plant.apply(tg)
@@ -292,7 +295,7 @@ def test_alternative_x_update_walks_under_noise():
 def test_garbage_inputs_never_raise_and_targets_stay_finite():
     rng = np.random.default_rng(5)
     vals = [0.0, 1e-12, 1e3, -1e300, float('nan'), float('inf'), -float('inf'), 0.05]
-    e = WalkingEngine()
+    e = Walker()
     plant = IdealPlant(e)
     e.set_command(0.2)
     run(e, plant, 0.0, 2.0)
@@ -311,7 +314,7 @@ def test_garbage_inputs_never_raise_and_targets_stay_finite():
 def test_held_robot_does_not_switch_support():
     """Thesis 5.3.2: a robot held still has zero CoM velocity, the model time stays at 0 and
     no support switch is triggered."""
-    e = WalkingEngine()
+    e = Walker()
     plant = IdealPlant(e)
     e.request_start()
     run(e, plant, 0.0, 2.0)
@@ -321,7 +324,7 @@ def test_held_robot_does_not_switch_support():
     held = ComState(held.x, held.y, 0.0, 0.0)
     switches = 0
     for n in range(200):
-        tg = e.update(3.0 + n * DT, held, e.i.side)
+        tg = e.update(3.0 + n * DT, held, e.support)
         switches += tg.switched
         assert abs(tg.phase_time) < 1e-9
     assert switches == 0 and tg.state == GaitState.WALKING

@@ -1,5 +1,5 @@
-"""The walking graph as real processes (sim_bridge in lockstep, state_estimator, walking_engine,
-kinematics): walking in place, bad /cmd_vel, a fall, a node killed mid-walk, sensor silence.
+"""The walking graph as real processes (sim_bridge in lockstep, state_estimator, lipm_model,
+walking_engine, kinematics): walking in place, bad /cmd_vel, a fall, a node killed mid-walk, sensor silence.
 
 One graph (class ``TestSharedGraph``) serves the walk-in-place, /cmd_vel and fall tests in that
 order; the two kill tests each start their own graph (a killed node cannot be brought back
@@ -195,11 +195,14 @@ def test_estimator_killed_engine_stops_and_bridge_runs_on(fresh_graph):
     # the bridge misses a few lockstep answers (lockstep_timeout_s each), then runs free
     assert g.spin_sim(1.0, timeout_s=30.0), f'/clock stopped\n{g.tails()}'
     assert g.alive('sim_bridge') and g.alive('walking_engine') and g.alive('kinematics')
-    log = g.log('walking_engine')
-    m = re.search(r'no /walk/com_state for ([0-9.]+) s: stopping', log)
+    assert g.alive('lipm_model')
+    log = g.log('lipm_model')
+    m = re.search(r'no /walk/com_state for ([0-9.]+) s: pendulum model runs open loop', log)
     assert m, log[-2000:]
     assert float(m.group(1)) <= 0.5
-    # the engine, now open loop, says so on /walk/gait_state and keeps the kinematics fed
+    assert 'sensor timeout: stopping open loop' in g.log('walking_engine'), \
+        g.log('walking_engine')[-2000:]
+    # the model runs open loop, the engine stops (/walk/gait_state) and keeps the kinematics fed
     # (the robot is brought down to stand: commands newer than the kill, all finite)
     assert set(g.states_since(t_kill)) & {'stopping', 'stand'}, g.states_since(t_kill)[-5:]
     assert g.commands[-1][0] > t_kill
@@ -213,6 +216,23 @@ def test_estimator_killed_engine_stops_and_bridge_runs_on(fresh_graph):
     clock_before = g.now_ns()
     assert g.spin_sim(0.5, timeout_s=20.0)
     assert g.now_ns() > clock_before >= t_kill
+
+
+def test_lipm_model_killed_engine_stands_and_bridge_runs_on(fresh_graph):
+    g = fresh_graph
+    _start_walking(g)
+    t_kill = g.now_ns()
+    g.kill('lipm_model')
+    assert g.spin_sim(1.0, timeout_s=30.0), f'/clock stopped\n{g.tails()}'
+    assert g.alive('sim_bridge') and g.alive('walking_engine') and g.alive('kinematics')
+    log = g.log('walking_engine')
+    m = re.search(r'no /walk/lipm for ([0-9.]+) s: standing', log)
+    assert m, log[-2000:]
+    assert float(m.group(1)) <= 0.5
+    # the engine stands with both feet down and keeps the kinematics fed with finite commands
+    assert g.states_since(t_kill + int(0.5e9))[-1] == 'stand', g.states_since(t_kill)[-5:]
+    assert g.commands[-1][0] > t_kill
+    assert all(math.isfinite(v) for v in g.commands[-1][1])
 
 
 def test_kinematics_killed_bridge_holds_and_others_respond(fresh_graph):

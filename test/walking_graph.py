@@ -1,5 +1,5 @@
-"""Test fixture module: the whole walking graph (sim_bridge, state_estimator, walking_engine,
-kinematics) as real processes, plus a recording rclpy node in the test process.
+"""Test fixture module: the whole walking graph (sim_bridge, state_estimator, lipm_model,
+walking_engine, kinematics) as real processes, plus a recording rclpy node in the test process.
 
 Each graph gets a random ROS_DOMAIN_ID (discovery limited to localhost), its own ROS_LOG_DIR and
 one log file per process in ``tmp``. The processes are the venv's console scripts (next to
@@ -30,7 +30,7 @@ from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
 BIN = Path(sys.executable).parent
-CONTROLLERS = ('state_estimator', 'walking_engine', 'kinematics')
+CONTROLLERS = ('state_estimator', 'lipm_model', 'walking_engine', 'kinematics')
 QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=200,
                  reliability=ReliabilityPolicy.RELIABLE)
 
@@ -45,7 +45,7 @@ class GraphError(RuntimeError):
 
 
 class WalkingGraph:
-    """The four nodes as processes and a recorder node; all records are (stamp_ns, value)."""
+    """The five nodes as processes and a recorder node; all records are (stamp_ns, value)."""
 
     def __init__(self, tmp: Path) -> None:
         self.tmp = Path(tmp)
@@ -149,14 +149,17 @@ class WalkingGraph:
         return self.procs[name].poll() is None
 
     def bring_up(self, discovery_timeout_s: float = 30.0, *bridge_params: str) -> None:
-        """Start the three controller nodes, wait until the test node sees their endpoints, then
+        """Start the four controller nodes, wait until the test node sees their endpoints, then
         start the bridge (it waits for the controller itself) and wait for the first /walk/lipm."""
         for name in CONTROLLERS:
             self.start(name, 'use_sim_time:=true')
         n = self.node
         ready = self.spin_until(lambda: (
             n.count_publishers('/joint_commands') > 0 and n.count_publishers('/walk/targets') > 0
-            and n.count_publishers('/walk/com_state') > 0
+            and n.count_publishers('/walk/com_state') > 0 and n.count_publishers('/walk/lipm') > 0
+            and n.count_publishers('/walk/gait_command') > 0
+            and n.count_subscribers('/walk/gait_command') > 0
+            and n.count_subscribers('/walk/lipm') > 1
             and n.count_subscribers('/joint_states') > 0 and n.count_subscribers('/imu') > 0
             and n.count_subscribers('/fsr') > 0 and n.count_subscribers('/walk/targets') > 0
             and n.count_subscribers('/walk/com_state') > 0
