@@ -1,17 +1,18 @@
-"""Arm IK (nao_walk.arm_ik) against the independent URDF FK (nao_walk.kinematics)."""
-from __future__ import annotations
+"""Arm IK (nao_walk.arm_ik) against the independent URDF FK (nao_walk.kinematics).
 
-import dataclasses
+Geometry/FK: test_arm_geometry.py; elbow circle: test_arm_circle.py; unreachable targets:
+test_arm_nearest.py."""
+from __future__ import annotations
 
 import numpy as np
 import pytest
 
+from nao_walk import arm_circle, arm_geometry, arm_ik
 from nao_walk import transforms as tf
 from nao_walk.arm_ik import ARM_JOINTS, GRIPPER_FRAMES, WRIST_FRAMES, ArmIk, ArmIkError
 
 SIDES = ('left', 'right')
 POINTS = ('hand', 'wrist', 'gripper')
-N_SAMPLES = 1000
 
 
 @pytest.fixture(scope='module')
@@ -45,22 +46,6 @@ def _point_pose(kin, ik, side, angles, point):
     if point == 'hand':
         wrist = wrist @ tf.translation([ik.geometry[side].hand_offset_x, 0.0, 0.0])
     return wrist
-
-
-@pytest.mark.parametrize('side', SIDES)
-def test_geometry_comes_from_the_urdf(ik, kin, side):
-    g = ik.geometry[side]
-    assert g.upper_arm == pytest.approx(0.105)
-    assert g.elbow_offset_y == pytest.approx(0.015 if side == 'left' else -0.015)
-    assert g.lower_arm == pytest.approx(0.05595)
-    # the 'hand' point is the l_gripper origin projected onto the WristYaw axis
-    rng = np.random.default_rng(1)
-    lo, hi = _limits(ik, side)
-    q = _q26(kin, side, rng.uniform(lo, hi))
-    frames = kin.frames(q, [WRIST_FRAMES[side], GRIPPER_FRAMES[side]])
-    hand = frames[WRIST_FRAMES[side]] @ tf.translation([g.hand_offset_x, 0.0, 0.0])
-    assert np.linalg.norm(frames[GRIPPER_FRAMES[side]][:3, 3] - hand[:3, 3]) == pytest.approx(
-        g.hand_offset_z, abs=1e-12)
 
 
 @pytest.mark.parametrize('side', SIDES)
@@ -99,15 +84,6 @@ def test_reachable_poses_with_orientation_are_reproduced(ik, kin, side, point):
     assert worst_p < 1e-6 and worst_r < 1e-6, (worst_p, worst_r)
 
 
-def test_direction_is_followed_where_reachable(ik, kin):
-    rng = np.random.default_rng(9)
-    lo, hi = _limits(ik, 'left')
-    for _ in range(100):
-        target = _point_pose(kin, ik, 'left', rng.uniform(lo, hi), 'wrist')
-        res = ik.solve_arm(target[:3, 3], 'left', point='wrist', direction=3.0 * target[:3, 0])
-        assert res.reachable and res.direction_error_rad < 1e-6
-
-
 def test_unreachable_orientation_keeps_the_position(ik, kin):
     """Reachable position, random requested rotation: the position is still exact and the
     remaining rotation error is reported; the pointing error is never worse than the elbow-down
@@ -132,67 +108,6 @@ def test_unreachable_orientation_keeps_the_position(ik, kin):
         assert pointing <= default_pointing + 1e-9
 
 
-def test_elbow_offset_is_not_neglected(ik, kin):
-    """Measured error of the thesis simplification (ElbowOffsetY = 0) on the real V3.3 arm."""
-    thesis = ArmIk.__new__(ArmIk)
-    thesis.geometry = {s: dataclasses.replace(g, elbow_offset_y=0.0)
-                       for s, g in ik.geometry.items()}
-    rng = np.random.default_rng(10)
-    lo, hi = _limits(ik, 'left')
-    errors = []
-    for _ in range(100):
-        target = _point_pose(kin, ik, 'left', rng.uniform(lo, hi), 'hand')[:3, 3]
-        res = thesis.solve_arm(target, 'left', point='hand')
-        got = _point_pose(kin, ik, 'left', res.angles, 'hand')[:3, 3]
-        errors.append(float(np.linalg.norm(got - target)))
-    # ignoring the 15 mm offset misplaces the hand by R_s·(0, e_y, 0), i.e. 15 mm (more where the
-    # shorter thesis arm cannot reach the target); the exact treatment: < 1e-6 m (tests above)
-    assert np.median(errors) == pytest.approx(0.015, abs=1e-6)
-    assert 0.015 - 1e-6 < max(errors) < 0.03
-
-
-def _unreachable_targets(ik, side, point, rng, n):
-    g = ik.geometry[side]
-    lo, hi = _limits(ik, side)
-    shoulder = np.array(g.shoulder)
-    out = []
-    for i in range(n):
-        kind = i % 3
-        if kind == 0:           # far away
-            d = rng.normal(size=3)
-            out.append(shoulder + d / np.linalg.norm(d) * rng.uniform(0.25, 0.5))
-        elif kind == 1:         # too close to the shoulder
-            out.append(shoulder + rng.normal(size=3) * 0.02)
-        else:                   # inside the shell but behind the joint limits
-            span = hi - lo
-            a = rng.uniform(lo - 0.5 * span, hi + 0.5 * span)
-            out.append(g.forward(a, point)[:3, 3])
-    return out
-
-
-@pytest.mark.parametrize('side', SIDES)
-@pytest.mark.parametrize('point', POINTS)
-def test_unreachable_targets_give_the_closest_position(ik, kin, side, point):
-    rng = np.random.default_rng(200 + 10 * SIDES.index(side) + POINTS.index(point))
-    lo, hi = _limits(ik, side)
-    samples = np.array([_point_pose(kin, ik, side, a, point)[:3, 3]
-                        for a in rng.uniform(lo, hi, size=(N_SAMPLES, 5))])
-    flagged = 0
-    for target in _unreachable_targets(ik, side, point, rng, 18):
-        res = ik.solve_arm(target, side, point=point)
-        assert np.all(np.isfinite(res.angles))
-        assert np.all(res.angles >= lo) and np.all(res.angles <= hi)
-        got = _point_pose(kin, ik, side, res.angles, point)[:3, 3]
-        dist = float(np.linalg.norm(got - target))
-        assert res.position_error_m == pytest.approx(dist, abs=1e-12)
-        best = float(np.linalg.norm(samples - target, axis=1).min())
-        assert dist <= best + 1e-9, (dist, best)
-        if not res.reachable:
-            flagged += 1
-            assert dist > 1e-7
-    assert flagged >= 12
-
-
 def test_bad_input_raises_value_error(ik):
     good = np.array([0.15, 0.1, 0.1])
     for pos in ([np.nan, 0.0, 0.0], [0.0, np.inf, 0.0], [1.0, 2.0], np.zeros((3, 1)), 'abc'):
@@ -212,3 +127,21 @@ def test_bad_input_raises_value_error(ik):
         ik.solve_arm(good, 'left', rotation=np.eye(2))
     with pytest.raises(ValueError):
         ik.forward(np.zeros(4), 'left')
+
+
+def test_public_names_stay_importable_from_arm_ik():
+    """The split into arm_geometry / arm_circle / arm_nearest keeps the old import paths."""
+    for name in ('ARM_JOINTS', 'SIDES', 'WRIST_FRAMES', 'GRIPPER_FRAMES', 'POINTS', 'ArmIkError',
+                 'ArmGeometry'):
+        assert getattr(arm_ik, name) is getattr(arm_geometry, name)
+    for name in ('CIRCLE_SAMPLES', 'REFINE_ROUNDS', 'REFINE_SAMPLES'):
+        assert getattr(arm_ik, name) == getattr(arm_circle, name)
+    for name in arm_ik.__all__:
+        assert hasattr(arm_ik, name), name
+    assert (arm_ik.POSITION_TOL_M, arm_ik.GRIPPER_ITERATIONS) == (1e-7, 12)
+    assert (arm_ik.CIRCLE_SAMPLES, arm_ik.REFINE_ROUNDS, arm_ik.REFINE_SAMPLES) == (3600, 4, 32)
+
+
+def test_ik_uses_the_urdf_geometry_of_both_arms(ik, model):
+    for side in SIDES:
+        assert ik.geometry[side] == arm_geometry.ArmGeometry.from_model(model, side)

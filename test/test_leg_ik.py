@@ -1,4 +1,7 @@
-"""Leg IK (nao_walk.leg_ik) against the independent URDF FK (nao_walk.kinematics)."""
+"""Leg IK (nao_walk.leg_ik) against the independent URDF FK (nao_walk.kinematics).
+
+Geometry/FK: test_leg_geometry.py; closed-form branches: test_leg_closed_form.py; unreachable
+targets: test_leg_nearest.py."""
 from __future__ import annotations
 
 import math
@@ -6,12 +9,12 @@ import math
 import numpy as np
 import pytest
 
+from nao_walk import leg_geometry, leg_ik, leg_nearest
 from nao_walk import transforms as tf
 from nao_walk.leg_ik import LEG_JOINTS, SOLE_FRAMES, LegIk, LegIkError
 
 SIDES = ('left', 'right')
 N_ROUND_TRIP = 1000
-N_SAMPLES = 1000
 
 
 @pytest.fixture(scope='module')
@@ -45,17 +48,6 @@ def _sole(kin, side, angles):
 def _pose_error(a, b):
     return (float(np.linalg.norm(a[:3, 3] - b[:3, 3])),
             tf.rotation_angle_between(a[:3, :3], b[:3, :3]))
-
-
-@pytest.mark.parametrize('side', SIDES)
-def test_geometry_comes_from_the_urdf(ik, model, side):
-    g = ik.geometry[side]
-    knee = model.joints[LEG_JOINTS[side][3]].origin[:3, 3]
-    ankle = model.joints[LEG_JOINTS[side][4]].origin[:3, 3]
-    assert g.thigh == pytest.approx(-knee[2]) and g.tibia == pytest.approx(-ankle[2])
-    assert g.hip_offset == pytest.approx(tuple(model.joints[LEG_JOINTS[side][0]].origin[:3, 3]))
-    assert abs(g.tilt) == pytest.approx(math.pi / 4)
-    assert g.foot_height == pytest.approx(0.04519)
 
 
 @pytest.mark.parametrize('side', SIDES)
@@ -122,85 +114,6 @@ def test_fixed_hyp_matches_position_and_sole_normal_exactly(ik, kin, model, side
     assert worst < 1e-6, worst
 
 
-def _sample_poses(kin, model, side, n, rng, hyp=None):
-    lo, hi = _limits(model, side)
-    angles = rng.uniform(lo, hi, size=(n, 6))
-    if hyp is not None:
-        angles[:, 0] = hyp
-    poses = np.array([_sole(kin, side, a) for a in angles])
-    return poses
-
-
-def _costs(poses, target, rho, normal_only):
-    dp2 = np.sum((poses[:, :3, 3] - target[:3, 3]) ** 2, axis=1)
-    if normal_only:
-        e2 = np.sum((poses[:, :3, 2] - target[:3, 2]) ** 2, axis=1)
-    else:
-        rel = np.einsum('nji,jk->nik', poses[:, :3, :3], target[:3, :3])
-        cos = np.clip((np.trace(rel, axis1=1, axis2=2) - 1.0) / 2.0, -1.0, 1.0)
-        e2 = np.arccos(cos) ** 2
-    return dp2 + rho * rho * e2
-
-
-def _unreachable_targets(kin, model, side, rng, n):
-    lo, hi = _limits(model, side)
-    out = []
-    for i in range(n):
-        kind = i % 3
-        if kind == 0:       # beyond the joint limits
-            span = hi - lo
-            a = rng.uniform(lo - 0.4 * span, hi + 0.4 * span)
-            out.append(_sole(kin, side, a))
-        elif kind == 1:     # too far away
-            t = _sole(kin, side, rng.uniform(lo, hi))
-            d = rng.normal(size=3)
-            t[:3, 3] += d / np.linalg.norm(d) * rng.uniform(0.1, 0.3)
-            out.append(t)
-        else:               # impossible orientation
-            t = _sole(kin, side, rng.uniform(lo, hi))
-            t[:3, :3] = t[:3, :3] @ tf.axis_angle_matrix(rng.normal(size=3), rng.uniform(1.0, 2.5))
-            out.append(t)
-    return out
-
-
-@pytest.mark.parametrize('side', SIDES)
-def test_unreachable_targets_give_the_closest_pose(ik, kin, model, side):
-    rng = np.random.default_rng(41 if side == 'left' else 42)
-    lo, hi = _limits(model, side)
-    samples = _sample_poses(kin, model, side, N_SAMPLES, rng)
-    n_flagged = 0
-    for target in _unreachable_targets(kin, model, side, rng, 45):
-        res = ik.solve_leg(target, side)
-        assert np.all(np.isfinite(res.angles))
-        assert np.all(res.angles >= lo) and np.all(res.angles <= hi)
-        got = _sole(kin, side, res.angles)
-        dp, dr = _pose_error(got, target)
-        assert res.position_error_m == pytest.approx(dp, abs=1e-12)
-        assert res.rotation_error_rad == pytest.approx(dr, abs=1e-9)
-        cost = _costs(got[None], target, ik.rotation_weight_m, False)[0]
-        assert cost == pytest.approx(res.cost, rel=1e-9, abs=1e-15)
-        best_sample = _costs(samples, target, ik.rotation_weight_m, False).min()
-        if not res.reachable:
-            n_flagged += 1
-            assert cost > 1e-12
-        assert cost <= best_sample + 1e-9, (cost, best_sample)
-    assert n_flagged >= 40
-
-
-@pytest.mark.parametrize('side', SIDES)
-def test_unreachable_with_fixed_hyp_is_closest(ik, kin, model, side):
-    rng = np.random.default_rng(51 if side == 'left' else 52)
-    lo, hi = _limits(model, side)
-    hyp = -0.3
-    samples = _sample_poses(kin, model, side, N_SAMPLES, rng, hyp=hyp)
-    for target in _unreachable_targets(kin, model, side, rng, 30):
-        res = ik.solve_leg_with_fixed_hyp(target, side, hyp)
-        assert np.all(res.angles >= lo) and np.all(res.angles <= hi) and res.angles[0] == hyp
-        got = _sole(kin, side, res.angles)
-        cost = _costs(got[None], target, ik.rotation_weight_m, True)[0]
-        assert cost <= _costs(samples, target, ik.rotation_weight_m, True).min() + 1e-9
-
-
 def test_out_of_range_hyp_is_clamped(ik, kin, model):
     lo, hi = _limits(model, 'right')
     target = _sole(kin, 'right', np.array([0.0, 0.0, -0.4, 0.8, -0.4, 0.0]))
@@ -259,16 +172,18 @@ def test_coupled_solve_with_independent_hyp_targets(ik, kin, model, support):
     assert n_exact > 100
 
 
-@pytest.mark.parametrize('mode', ['local', 'clamp'])
-def test_fast_unreachable_modes_stay_in_limits(model, kin, mode):
-    fast = LegIk(model, unreachable=mode)
-    best = LegIk(model)
-    rng = np.random.default_rng(71)
-    lo, hi = _limits(model, 'left')
-    for target in _unreachable_targets(kin, model, 'left', rng, 15):
-        res = fast.solve_leg(target, 'left')
-        assert np.all(res.angles >= lo) and np.all(res.angles <= hi)
-        assert np.isfinite(res.cost) and not res.reachable
-        assert res.cost >= best.solve_leg(target, 'left').cost - 1e-12
-    with pytest.raises(ValueError):
-        LegIk(model, unreachable='never')
+def test_public_names_stay_importable_from_leg_ik():
+    """The split into leg_geometry / leg_closed_form / leg_nearest keeps the old import paths."""
+    for name in ('SIDES', 'LEG_JOINTS', 'SOLE_FRAMES', 'LegIkError', 'LegGeometry'):
+        assert getattr(leg_ik, name) is getattr(leg_geometry, name)
+    assert leg_ik.MAX_REFINED_SEEDS is leg_nearest.MAX_REFINED_SEEDS
+    for name in leg_ik.__all__:
+        assert hasattr(leg_ik, name), name
+    assert (leg_ik.POSITION_TOL_M, leg_ik.ROTATION_TOL_RAD) == (1e-7, 1e-7)
+    assert leg_ik.DEFAULT_ROTATION_WEIGHT_M == 0.1
+    assert leg_ik.UNREACHABLE_MODES == ('global', 'local', 'clamp')
+
+
+def test_ik_uses_the_urdf_geometry_of_both_legs(ik, model):
+    for side in SIDES:
+        assert ik.geometry[side] == leg_geometry.LegGeometry.from_model(model, side)
