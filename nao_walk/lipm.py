@@ -440,7 +440,10 @@ def update_from_measurement(params: LipmParams, side: Side, com: ComState, cmd: 
         a_new = a + math.copysign(extra, a)
         sw2 = solve_switch_times(y0, next_y0, a_new, k)
         if extra > 0 and not sw2.status & Status.NO_SWITCH_SOLUTION:
-            step = Step(step.x, step.y + (a_new - a), step.theta)
+            # an overridden step is a foot that stays where it is (final phase): only the
+            # plan assumes the wider stance (the rest point moves by half the widening)
+            if step_override is None:
+                step = Step(step.x, step.y + (a_new - a), step.theta)
             sw, status = sw2, status | Status.STEP_WIDENED
         else:
             sw = SwitchTimes(t, -params.nominal_half_phase_s, sw.acosh_arg,
