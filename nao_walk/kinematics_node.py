@@ -51,12 +51,13 @@ class KinematicsNode(Node):
             self.q_last = self.core.solve(tg.support, tg.com, tg.swing_sole, tg.torso_rpy,
                                           tg.hip_pitch_lean, tg.arm_swing)
             stiffness = tg.stiffness
-            self.pub_err.publish(Float64(data=float(self.core.last.com_error_m)))
         except (TargetsMessageError, WholeBodyIkError, ValueError) as exc:
             self.errors += 1
             self.get_logger().warning(f'targets rejected, holding the last command: {exc}',
                                       throttle_duration_sec=2.0)
-        self._send(msg.header.stamp, self.q_last)
+        self._send(msg.header.stamp, self.q_last)      # first: the bridge waits for it
+        if stiffness is not None:
+            self.pub_err.publish(Float64(data=float(self.core.last.com_error_m)))
         if stiffness is not None and stiffness != self.stiffness:
             self.stiffness = stiffness
             self._send(msg.header.stamp, [stiffness] * len(JOINT_NAMES), self.pub_stiff)

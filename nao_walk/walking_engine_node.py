@@ -131,14 +131,15 @@ class WalkingEngineNode(Node):
         self._publish(self.get_clock().now().to_msg(), targets)
 
     def _publish(self, stamp, tg: WalkTargets) -> None:
+        # targets first (the sensor->command path); the gait command is needed next cycle
+        self.pub_targets.publish(encode(stamp, SIDE_NAME[tg.support], tg.com, tg.com_velocity,
+                                        swing_matrix(tg), torso_rpy(tg), tg.torso_pitch,
+                                        tg.arm_swing, tg.stiffness))
         command = Float64MultiArray()
         command.layout.dim = [MultiArrayDimension(label='gait_command', size=wt.GAIT_COMMAND_SIZE,
                                                   stride=wt.GAIT_COMMAND_SIZE)]
         command.data = pack_command(self.engine.gait_command())
         self.pub_command.publish(command)
-        self.pub_targets.publish(encode(stamp, SIDE_NAME[tg.support], tg.com, tg.com_velocity,
-                                        swing_matrix(tg), torso_rpy(tg), tg.torso_pitch,
-                                        tg.arm_swing, tg.stiffness))
         self.pub_tilt.publish(Float64(data=float(tg.torso_pitch)))
         self.pub_state.publish(String(data=tg.state.value))
         if tg.state != self._last_gait_state:
