@@ -107,3 +107,41 @@ def test_walks_forward_at_0p2_mps_for_20_s():
     distance = torso[-1, 0] - torso[t >= 1.0][0, 0]
     assert distance >= 3.5                                  # by ground truth
     assert abs(distance / (t[-1] - 1.0) - 0.2) <= 0.03      # mean speed over the 20 s
+
+
+def _command(vx, vy, wz, duration_s):
+    sim, ctl = SimRobot(), WalkController()
+
+    def schedule(t, sim, ctl):
+        if abs(t - 1.0) < 1e-6:
+            ctl.walker.set_command(vx, vy, wz)
+        if sim.fallen:
+            raise StopIteration
+
+    log = RunLog()
+    try:
+        run(sim, ctl, duration_s, schedule, log)
+    except StopIteration:
+        pass
+    return log
+
+
+def test_turns_in_place_on_an_angular_command():
+    log = _command(0.0, 0.0, 0.4, 11.0)
+    assert not log.fallen
+    yaw = np.unwrap(np.array(log.torso)[:, 3])
+    turned = yaw[-1] - yaw[0]
+    # 10 s at 0.4 rad/s = 4 rad commanded (ramp 0.4 s); measured 2026-12-13: 3.1 rad
+    assert 2.8 <= turned <= 4.4, f'turned {turned:.2f} rad'
+    x, y = np.array(log.torso)[-1, :2] - np.array(log.torso)[0, :2]
+    assert np.hypot(x, y) < 0.4                        # stays roughly on the spot
+
+
+def test_side_steps_on_a_lateral_command():
+    log = _command(0.0, 0.05, 0.0, 11.0)
+    assert not log.fallen
+    torso = np.array(log.torso)
+    dy = torso[-1, 1] - torso[0, 1]
+    # measured 2026-12-13: 0.41 m (and 0.2 m backwards: the in-place drift)
+    assert 0.3 <= dy <= 0.6, f"{dy:.2f} m sideways in 10 s at 0.05 m/s"
+    assert abs(np.unwrap(torso[:, 3])[-1] - torso[0, 3]) < 0.3    # without turning
