@@ -23,343 +23,44 @@ then SIGTERM, SIGKILL; the logger last), writes the run directory via
 
 Exit code: 0 = the scenario ran to its end (even if the robot fell: see summary.json), 1 = an
 infrastructure failure (a node died, no clock, timeout, interrupted), 2 = bad arguments/scenario.
+
+This module is the CLI (argument parsing, graph bring-up, supervision, report); the pieces live in
+  :mod:`nao_walk.scenario_graph`       -- the node processes and the ROS_DOMAIN_ID probe,
+  :mod:`nao_walk.scenario_runner_node` -- the ROS node that plays the timeline and records,
+  :mod:`nao_walk.scenario_spec`        -- the scenario files (with types and launch helpers).
+Their public names are re-exported here (``from nao_walk.scenario import Graph``).
 """
 from __future__ import annotations
 
 import argparse
-import ctypes
-import importlib.util
 import json
-import math
 import os
 import shutil
 import signal
-import subprocess
 import sys
 import time
 from datetime import datetime, timezone
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from nao_walk import scenario_spec as spec
-from nao_walk.run_report import PushRecord, Recording, ReportError, write_report, yaw_of_quaternion
+from nao_walk.run_report import Recording, ReportError, write_report
+from nao_walk.scenario_graph import DomainSharedError, Graph, GraphError, pick_domain_id
+from nao_walk.scenario_runner_node import CMD_PERIOD_S, PROGRESS_EVERY_S, make_runner_node
 
-STARTUP_TIMEOUT_S = 60.0
+if TYPE_CHECKING:
+    from rclpy.node import Node
+
+__all__ = ['STARTUP_TIMEOUT_S', 'STALL_S', 'SETTLE_S', 'PROGRESS_EVERY_S', 'CMD_PERIOD_S',
+           'GraphError', 'DomainSharedError', 'Graph', 'pick_domain_id', 'make_runner_node',
+           'parse_args', 'main']
+
+STARTUP_TIMEOUT_S = 60.0  # wall time for the graph to come up [s]
 STALL_S = 30.0      # wall time without any ground-truth cycle -> failure (sim clock stalled)
 SETTLE_S = 1.0      # wall time after the graph is discovered, so every reader/writer pair matches
-PROGRESS_EVERY_S = 2.0
-CMD_PERIOD_S = 0.1  # /cmd_vel every 0.1 sim s (and at every command change)
 
 
-class GraphError(RuntimeError):
-    """The graph cannot be started (e.g. the bridge module is missing)."""
-
-
-def _die_with_parent() -> None:
-    """preexec: SIGTERM the child when the runner dies (Linux prctl PR_SET_PDEATHSIG)."""
-    try:
-        ctypes.CDLL('libc.so.6', use_errno=True).prctl(1, signal.SIGTERM)
-    except OSError:
-        pass
-
-
-class Graph:
-    """The node processes of one run."""
-
-    def __init__(self, run_dir: Path, domain_id: int) -> None:
-        self.run_dir = run_dir
-        self.log_dir = run_dir / 'logs'
-        self.log_dir.mkdir(parents=True, exist_ok=True)
-        self.env = spec.child_env(dict(os.environ), domain_id, self.log_dir / 'ros')
-        self.procs: dict[str, subprocess.Popen] = {}
-        self.info: dict[str, dict] = {}
-        self.killed: set[str] = set()
-        self._files = []
-
-    def start(self, entry: spec.NodeEntry, params: dict) -> bool:
-        """Start one node; False (with a warning) if its module is not importable."""
-        try:
-            found = importlib.util.find_spec(entry.module) is not None
-        except (ImportError, ValueError):
-            found = False
-        if not found:
-            print(f'WARNING: {entry.name}: module {entry.module} not importable, not started',
-                  flush=True)
-            self.info[entry.name] = {'module': entry.module, 'started': False,
-                                     'reason': 'module not importable'}
-            return False
-        pfile = self.run_dir / 'params' / f'{entry.name}.yaml'
-        pfile.parent.mkdir(exist_ok=True)
-        pfile.write_text(spec.params_yaml(params))
-        log = open(self.log_dir / f'{entry.name}.log', 'wb')
-        self._files.append(log)
-        argv = spec.node_command(entry, sys.executable, pfile)
-        self.procs[entry.name] = subprocess.Popen(
-            argv, env=self.env, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
-            cwd=self.run_dir, preexec_fn=_die_with_parent, start_new_session=True)
-        self.info[entry.name] = {'module': entry.module, 'started': True,
-                                 'pid': self.procs[entry.name].pid,
-                                 'log': f'logs/{entry.name}.log', 'params': params}
-        return True
-
-    def dead(self) -> list[str]:
-        """Names of started processes that have exited (except the ones killed on purpose)."""
-        return [n for n, p in self.procs.items() if p.poll() is not None and n not in self.killed]
-
-    def kill(self, name: str, t_s: float) -> bool:
-        """Fault injection: SIGKILL one node (False if it does not run)."""
-        proc = self.procs.get(name)
-        if proc is None or proc.poll() is not None:
-            return False
-        self.killed.add(name)
-        proc.kill()
-        self.info[name]['killed_at_s'] = round(t_s, 4)
-        return True
-
-    def stop(self, names: list[str], grace_s: float) -> None:
-        """SIGINT, wait ``grace_s``, SIGTERM, wait 3 s, SIGKILL (only our own children)."""
-        procs = {n: self.procs[n] for n in names if n in self.procs}
-        for sig, wait_s in ((signal.SIGINT, grace_s), (signal.SIGTERM, 3.0), (signal.SIGKILL, 3.0)):
-            alive = [p for p in procs.values() if p.poll() is None]
-            if not alive:
-                break
-            for p in alive:
-                p.send_signal(sig)
-            deadline = time.monotonic() + wait_s
-            for p in alive:
-                try:
-                    p.wait(timeout=max(0.0, deadline - time.monotonic()))
-                except subprocess.TimeoutExpired:
-                    pass
-            if sig != signal.SIGINT:
-                for n, p in procs.items():
-                    if p in alive:
-                        self.info[n].setdefault('escalated', []).append(sig.name)
-        for n, p in procs.items():
-            self.info[n]['returncode'] = p.poll()
-
-    def close(self) -> None:
-        for f in self._files:
-            f.close()
-
-
-def _make_node(scenario: spec.Scenario, graph: Graph):
-    """The runner node (imports rclpy lazily so --help and validation need no ROS)."""
-    import rclpy  # noqa: F401
-    from geometry_msgs.msg import PointStamped, PoseStamped, Twist, WrenchStamped
-    from nav_msgs.msg import Odometry
-    from rclpy.node import Node
-    from rclpy.parameter import Parameter
-    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-    from std_msgs.msg import Bool, Float64MultiArray, String
-    from std_srvs.srv import Trigger
-    from nao_logger import walk_topics as wt
-
-    reliable = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
-    best_effort = QoSProfile(depth=100, reliability=ReliabilityPolicy.BEST_EFFORT)
-    li = wt.LIPM_INDEX
-
-    class ScenarioRunner(Node):
-        """Thin node: timeline events -> messages; ground truth and /walk/* -> Recording."""
-
-        def __init__(self) -> None:
-            super().__init__('nao_scenario', parameter_overrides=[
-                Parameter('use_sim_time', Parameter.Type.BOOL, True)])
-            self.scenario = scenario
-            self.rec = Recording()
-            self.timeline = spec.Timeline(scenario.events)
-            self.t0_ns: int | None = None
-            self.armed = False
-            self.t = -1.0
-            self.yaw = 0.0
-            self.fallen = False
-            self.done = False
-            self.cmd = spec.CmdVel()
-            self.executed: list[dict] = []
-            self.gt_count = 0
-            self.last_gt_wall = time.monotonic()
-            self._last_progress = -PROGRESS_EVERY_S
-            self._progress_xy = None
-            self._next_cmd_t = 0.0
-            self.pub_cmd = self.create_publisher(Twist, wt.CMD_VEL, QoSProfile(depth=10))
-            self.pub_push = self.create_publisher(WrenchStamped, wt.PUSH, QoSProfile(depth=10))
-            self.pub_goal = self.create_publisher(PoseStamped, '/goal_pose', QoSProfile(
-                depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
-            self.clients_ = {k: self.create_client(Trigger, v)
-                             for k, v in scenario.services.items()}
-            self.create_subscription(Odometry, wt.GT_TORSO, self._on_torso, reliable)
-            self.create_subscription(Bool, wt.GT_FALLEN, self._on_fallen, reliable)
-            self.create_subscription(PointStamped, wt.GT_COM,
-                                     lambda m: self._point(self.rec.com, m), reliable)
-            self.create_subscription(PointStamped, '/sim/ground_truth/zmp',
-                                     lambda m: self._point(self.rec.zmp, m), reliable)
-            self.create_subscription(Odometry, wt.COM_STATE, self._on_com_state, best_effort)
-            self.create_subscription(Float64MultiArray, wt.LIPM, self._on_lipm, best_effort)
-            self.create_subscription(String, '/walk/gait_state', self._on_gait_state, best_effort)
-            self.gait_states: list[list] = []
-
-        def _rel(self, stamp) -> float | None:
-            if self.t0_ns is None:
-                return None
-            return (stamp.sec * 1_000_000_000 + stamp.nanosec - self.t0_ns) * 1e-9
-
-        def _point(self, store: list, msg) -> None:
-            t = self._rel(msg.header.stamp)
-            if t is not None and t >= 0 and not self.done:
-                store.append((t, msg.point.x, msg.point.y))
-
-        def _on_com_state(self, msg) -> None:
-            t = self._rel(msg.header.stamp)
-            if t is not None and t >= 0 and not self.done:
-                p = msg.pose.pose.position
-                self.rec.com_state.append((t, p.x, p.y))
-
-        def _on_lipm(self, msg) -> None:
-            d = msg.data
-            if len(d) < wt.LIPM_SIZE or self.t0_ns is None or self.done:
-                return
-            self.rec.lipm.append((self.t, d[li['origin_x']], d[li['origin_y']],
-                                  d[li['com_target_x']], d[li['com_target_y']], d[li['support']]))
-
-        def _on_gait_state(self, msg) -> None:
-            if self.t0_ns is None or self.done:
-                return
-            if not self.gait_states or self.gait_states[-1][1] != msg.data:
-                self.gait_states.append([round(max(self.t, 0.0), 3), msg.data])
-
-        def _on_fallen(self, msg) -> None:
-            # std_msgs/Bool has no stamp: it belongs to the latest torso cycle (same publish cycle)
-            self.fallen = self.fallen or bool(msg.data)
-            if self.t0_ns is not None and not self.done:
-                self.rec.fallen.append((max(self.t, 0.0), bool(msg.data)))
-
-        def _on_torso(self, msg) -> None:
-            self.gt_count += 1
-            self.last_gt_wall = time.monotonic()
-            stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-            if self.t0_ns is None:
-                if not self.armed:
-                    return
-                self.t0_ns = stamp_ns
-                self._publish_goal()
-            if self.done:
-                return
-            t = (stamp_ns - self.t0_ns) * 1e-9
-            p, q = msg.pose.pose.position, msg.pose.pose.orientation
-            self.yaw = yaw_of_quaternion(q.w, q.x, q.y, q.z)
-            self.t = t
-            self.rec.torso.append((t, p.x, p.y, p.z, self.yaw))
-            for ev in self.timeline.due(t):
-                self._execute(ev, t)
-            if t >= self._next_cmd_t - 1e-9:       # 10 Hz in sim time, exact at any sim speed
-                self._publish_cmd()
-                self._next_cmd_t = (math.floor(t / CMD_PERIOD_S + 1e-6) + 1) * CMD_PERIOD_S
-            if t - self._last_progress >= PROGRESS_EVERY_S - 1e-6:
-                self._progress(t, p.x, p.y)
-            if t >= scenario.duration_s - 1e-9:
-                self.done = True
-
-        def _progress(self, t: float, x: float, y: float) -> None:
-            start = self.rec.torso[0]
-            dist = ((x - start[1]) ** 2 + (y - start[2]) ** 2) ** 0.5
-            speed = 0.0
-            if self._progress_xy is not None and t > self._last_progress:
-                px, py = self._progress_xy
-                speed = ((x - px) ** 2 + (y - py) ** 2) ** 0.5 / (t - self._last_progress)
-            print(f'[t = {t:6.2f} s] x {x:+.3f} m  y {y:+.3f} m  distance {dist:.3f} m  '
-                  f'speed {speed:.3f} m/s  fallen {"YES" if self.fallen else "no"}', flush=True)
-            self._last_progress, self._progress_xy = t, (x, y)
-
-        def _publish_cmd(self) -> None:
-            if self.t0_ns is None or self.done:
-                return
-            msg = Twist()
-            msg.linear.x, msg.linear.y, msg.angular.z = \
-                self.cmd.vx_mps, self.cmd.vy_mps, self.cmd.wz_radps
-            self.pub_cmd.publish(msg)
-            self.rec.cmd.append((self.t, self.cmd.vx_mps, self.cmd.vy_mps, self.cmd.wz_radps))
-
-        def _publish_goal(self) -> None:
-            if scenario.goal_pose is None:
-                return
-            g = PoseStamped()
-            g.header.frame_id = 'world'
-            g.header.stamp = self.get_clock().now().to_msg()
-            g.pose.position.x, g.pose.position.y = scenario.goal_pose[0], scenario.goal_pose[1]
-            g.pose.orientation.z = math.sin(scenario.goal_pose[2] / 2)
-            g.pose.orientation.w = math.cos(scenario.goal_pose[2] / 2)
-            self.pub_goal.publish(g)
-
-        def _execute(self, ev: spec.Event, t: float) -> None:
-            entry = {'t_s': round(t, 4), 'planned_t_s': ev.t_s, 'kind': ev.kind}
-            if ev.kind in ('cmd_vel', 'stop'):
-                self.cmd = ev.cmd_vel if ev.kind == 'cmd_vel' else spec.CmdVel()
-                entry['cmd_vel'] = [self.cmd.vx_mps, self.cmd.vy_mps, self.cmd.wz_radps]
-                self._publish_cmd()
-            if ev.kind in ('start', 'stop'):
-                client = self.clients_[ev.kind]
-                if client.service_is_ready():
-                    client.call_async(Trigger.Request())
-                    entry['service'] = client.srv_name
-                elif ev.kind == 'start':
-                    entry['service'] = f'{client.srv_name} not available'
-                    print(f'WARNING: start event at {t:.2f} s: service {client.srv_name} not '
-                          f'available', flush=True)
-            if ev.kind == 'kill':
-                entry['node'] = ev.node
-                entry['killed'] = graph.kill(ev.node, t)
-                print(f'kill at t = {t:.2f} s: {ev.node} '
-                      f'{"SIGKILLed" if entry["killed"] else "not running"}', flush=True)
-            if ev.kind == 'push':
-                push = ev.push
-                force = push.force_world(self.yaw)
-                msg = WrenchStamped()
-                msg.header.stamp = self.get_clock().now().to_msg()
-                msg.header.frame_id = push.frame_id()
-                msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z = force
-                self.pub_push.publish(msg)
-                self.rec.pushes.append(PushRecord(t, push.duration_s, push.force_N,
-                                                  push.direction, force))
-                entry.update(force_world_N=list(force), duration_s=push.duration_s)
-                print(f'push at t = {t:.2f} s: {push.force_N:g} N {push.direction} for '
-                      f'{push.duration_s:g} s ({push.impulse_Ns:g} N s)', flush=True)
-            self.executed.append(entry)
-
-    return ScenarioRunner()
-
-
-class DomainSharedError(GraphError):
-    """Another graph runs in our ROS_DOMAIN_ID (its messages would mix with ours)."""
-
-
-def pick_domain_id(probe_s: float = 0.3, attempts: int = 5) -> int:
-    """A random ROS_DOMAIN_ID in which no other node is seen within ``probe_s`` wall seconds
-    (a temporary rclpy context per candidate, shut down before any child is forked)."""
-    import rclpy
-    from rclpy.context import Context
-    from rclpy.signals import SignalHandlerOptions
-    domain = spec.random_domain_id()
-    for _ in range(attempts):
-        ctx = Context()
-        rclpy.init(args=['nao_scenario_probe'], context=ctx, domain_id=domain,
-                   signal_handler_options=SignalHandlerOptions.NO)
-        try:
-            probe = rclpy.create_node('nao_scenario_probe', context=ctx)
-            deadline = time.monotonic() + probe_s
-            busy = False
-            while time.monotonic() < deadline and not busy:
-                time.sleep(0.05)          # discovery runs in DDS threads; nothing to spin
-                busy = any(n != 'nao_scenario_probe' for n in probe.get_node_names())
-            probe.destroy_node()
-        finally:
-            ctx.try_shutdown()
-        if not busy:
-            return domain
-        print(f'ROS_DOMAIN_ID {domain} is in use, trying another', flush=True)
-        domain = spec.random_domain_id()
-    return domain
-
-
-def _ready(node, graph: Graph) -> str | None:
+def _ready(node: Node, graph: Graph) -> str | None:
     """What the graph still waits for (None = ready); DomainSharedError if a second bridge
     (another graph in the same ROS_DOMAIN_ID) is visible."""
     all_names = node.get_node_names()
@@ -380,10 +81,12 @@ def _ready(node, graph: Graph) -> str | None:
 
 
 def _utc_stamp() -> str:
+    """Current UTC time as ``YYYYmmddTHHMMSSZ``."""
     return datetime.now(timezone.utc).strftime('%Y%m%dT%H%M%SZ')
 
 
 def _new_run_dir(parent: Path, name: str) -> Path:
+    """Create ``parent/<UTC stamp>_<name>`` (``_2``, ``_3``, ... if it exists)."""
     base = parent / spec.run_dir_name(name, _utc_stamp())
     path, k = base, 1
     while path.exists():
@@ -394,6 +97,7 @@ def _new_run_dir(parent: Path, name: str) -> Path:
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
+    """Command line of ``nao_scenario`` (see the module docstring)."""
     p = argparse.ArgumentParser(prog='nao_scenario', description=__doc__.split('\n')[0])
     p.add_argument('scenario', nargs='?', default='demo',
                    help='YAML path or shipped name (%s)' % ', '.join(spec.available_scenarios()))
@@ -406,9 +110,11 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     return p.parse_args(argv)
 
 
-def _supervise(node, graph: Graph, scenario: spec.Scenario, opts, wall0: float,
-               stop_requested: list) -> tuple[str | None, float]:
-    """Wait for the graph, then run the scenario; returns (failure or None, wall run time)."""
+def _supervise(node: Node, graph: Graph, scenario: spec.Scenario, opts: argparse.Namespace,
+               wall0: float, stop_requested: list[str]) -> tuple[str | None, float]:
+    """Wait for the graph, then run the scenario; returns (failure or None, wall run time [s]).
+
+    ``wall0`` [s]: monotonic start of the run; ``stop_requested`` collects signal names."""
     import rclpy
     deadline = time.monotonic() + STARTUP_TIMEOUT_S
     ready_at = None
@@ -445,6 +151,7 @@ def _supervise(node, graph: Graph, scenario: spec.Scenario, opts, wall0: float,
 
 
 def _bags(run_dir: Path) -> list[str]:
+    """Bag directories recorded under ``run_dir/bag``, relative to ``run_dir``."""
     bag = run_dir / 'bag'
     return sorted(str(p.relative_to(run_dir)) for p in bag.glob('*') if p.is_dir()) \
         if bag.is_dir() else []
@@ -484,7 +191,7 @@ def main(args: list[str] | None = None) -> int:
         import rclpy
         from rclpy.signals import SignalHandlerOptions
         rclpy.init(args=['nao_scenario'], signal_handler_options=SignalHandlerOptions.NO)
-        node = _make_node(scenario, graph)
+        node = make_runner_node(scenario, graph)
         failure, wall_run = _supervise(node, graph, scenario, opts, wall0, stop_requested)
     except KeyboardInterrupt:
         failure = 'interrupted (SIGINT)'

@@ -1,4 +1,10 @@
-"""Scenario files of ``nao_scenario``: parsing, validation, timeline, node table, process helpers.
+"""Scenario files of ``nao_scenario``: the YAML format, its parsing and validation, loading by path
+or shipped name.
+
+This module is the entry point; the pieces live in
+  :mod:`nao_walk.scenario_types`  -- the validated data (CmdVel, Push, Event, Scenario, Timeline),
+  :mod:`nao_walk.scenario_launch` -- the node table (DEFAULT_NODES) and the per-process helpers.
+Their public names are re-exported here (``from nao_walk.scenario_spec import NodeEntry``).
 
 Plain Python (PyYAML only, no numpy, no rclpy) so every rule is testable without ROS.
 
@@ -32,13 +38,28 @@ The force [N] acts on ``body`` for ``duration_s`` [s]; impulse = force_N * durat
 from __future__ import annotations
 
 import math
-import os
-import random
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable
 
 import yaml
+
+from nao_walk.scenario_launch import (DEFAULT_NODES, NODE_NAMES, NodeEntry, child_env,
+                                      default_runs_dir, node_command, node_parameters,
+                                      params_yaml, random_domain_id, run_dir_name, select_nodes,
+                                      wall_timeout_s)
+from nao_walk.scenario_types import DEFAULT_SERVICES, CmdVel, Event, Push, Scenario, Timeline
+
+__all__ = [
+    # scenario_types
+    'DEFAULT_SERVICES', 'CmdVel', 'Push', 'Event', 'Scenario', 'Timeline',
+    # scenario_launch
+    'NodeEntry', 'DEFAULT_NODES', 'NODE_NAMES', 'select_nodes', 'node_parameters', 'params_yaml',
+    'node_command', 'random_domain_id', 'child_env', 'wall_timeout_s', 'run_dir_name',
+    'default_runs_dir',
+    # this module
+    'ScenarioError', 'DIRECTIONS', 'CLOCK_MODES', 'TOP_KEYS', 'ACTIONS', 'parse_scenario',
+    'scenarios_dir', 'available_scenarios', 'resolve_path', 'load_scenario',
+]
 
 
 class ScenarioError(ValueError):
@@ -56,133 +77,6 @@ CLOCK_MODES = ('lockstep', 'realtime')
 TOP_KEYS = {'name', 'description', 'duration_s', 'clock_mode', 'realtime_factor', 'sim', 'params',
             'nodes', 'survive_window_s', 'goal_pose', 'services', 'timeline'}
 ACTIONS = ('cmd_vel', 'push', 'stop', 'start', 'kill')
-DEFAULT_SERVICES = {'start': '/walk/start', 'stop': '/walk/stop'}
-
-
-@dataclass(frozen=True)
-class NodeEntry:
-    """One process of the graph: ``module.main()`` run with the venv's interpreter."""
-
-    name: str                  # entry name = expected ROS node name
-    module: str
-    role: str                  # 'bridge' | 'walking' | 'logger'
-    use_sim_time: bool = True
-
-
-DEFAULT_NODES: tuple[NodeEntry, ...] = (
-    NodeEntry('sim_bridge', 'nao_sim_bridge.bridge_node', 'bridge', use_sim_time=False),
-    NodeEntry('state_estimator', 'nao_walk.state_estimator_node', 'walking'),
-    NodeEntry('lipm_model', 'nao_walk.lipm_model_node', 'walking'),
-    NodeEntry('walking_engine', 'nao_walk.walking_engine_node', 'walking'),
-    NodeEntry('kinematics', 'nao_walk.kinematics_node', 'walking'),
-    NodeEntry('nao_logger', 'nao_logger.logger_node', 'logger'),
-)
-NODE_NAMES = tuple(n.name for n in DEFAULT_NODES)
-
-
-@dataclass(frozen=True)
-class CmdVel:
-    """Commanded walking velocity (REP-103) [m/s, m/s, rad/s]."""
-
-    vx_mps: float = 0.0
-    vy_mps: float = 0.0
-    wz_radps: float = 0.0
-
-    @property
-    def is_zero(self) -> bool:
-        return self.vx_mps == 0.0 and self.vy_mps == 0.0 and self.wz_radps == 0.0
-
-
-@dataclass(frozen=True)
-class Push:
-    """A push of ``force_N`` [N] for ``duration_s`` [s] along ``vector`` (unit) in ``frame``."""
-
-    force_N: float
-    duration_s: float
-    direction: str             # the name, or 'vector'
-    vector: tuple[float, float, float]
-    frame: str = 'heading'     # 'heading' | 'world'
-    body: str = 'base_link'
-
-    @property
-    def impulse_Ns(self) -> float:
-        return self.force_N * self.duration_s
-
-    def force_world(self, yaw_rad: float) -> tuple[float, float, float]:
-        """Force [N] in world axes; heading frame rotated by the torso yaw [rad] about z."""
-        x, y, z = (self.force_N * v for v in self.vector)
-        if self.frame == 'world':
-            return (x, y, z)
-        c, s = math.cos(yaw_rad), math.sin(yaw_rad)
-        return (c * x - s * y, s * x + c * y, z)
-
-    def frame_id(self) -> str:
-        """WrenchStamped header.frame_id understood by the bridge: ``body@duration_s``."""
-        return f'{self.body}@{self.duration_s!r}'
-
-
-@dataclass(frozen=True)
-class Event:
-    """One timeline entry: exactly one of cmd_vel / push / stop / start / kill."""
-
-    t_s: float
-    kind: str
-    cmd_vel: CmdVel | None = None
-    push: Push | None = None
-    node: str = ''             # kill: the node to SIGKILL
-    index: int = 0             # position in the file (stable order at equal times)
-
-
-@dataclass(frozen=True)
-class Scenario:
-    """A validated scenario (see the module docstring for the file format)."""
-
-    name: str
-    duration_s: float
-    events: tuple[Event, ...]
-    description: str = ''
-    clock_mode: str = 'lockstep'
-    realtime_factor: float = 1.0
-    sim: dict[str, Any] = field(default_factory=dict)
-    params: dict[str, dict[str, Any]] = field(default_factory=dict)
-    nodes: tuple[str, ...] = NODE_NAMES
-    survive_window_s: float = 3.0
-    goal_pose: tuple[float, float, float] | None = None
-    services: dict[str, str] = field(default_factory=lambda: dict(DEFAULT_SERVICES))
-
-    @property
-    def pushes(self) -> list[Event]:
-        return [e for e in self.events if e.kind == 'push']
-
-    def command_at(self, t_s: float) -> CmdVel:
-        """Velocity command in force at scenario time ``t_s`` (piecewise constant, 0 before the
-        first cmd_vel and after a stop)."""
-        cmd = CmdVel()
-        for ev in self.events:
-            if ev.t_s > t_s:
-                break
-            if ev.kind == 'cmd_vel':
-                cmd = ev.cmd_vel
-            elif ev.kind == 'stop':
-                cmd = CmdVel()
-        return cmd
-
-    def walking_interval(self) -> tuple[float, float] | None:
-        """[t_begin, t_end] [s]: from the first non-zero command (or start event) to the last
-        switch back to zero (stop / zero cmd_vel), or the end; None if never walking."""
-        begin = end = None
-        for ev in self.events:
-            moving = ev.kind == 'start' or (ev.kind == 'cmd_vel' and not ev.cmd_vel.is_zero)
-            if moving and begin is None:
-                begin = ev.t_s
-            if begin is not None:
-                if moving:
-                    end = None
-                elif end is None and ev.kind in ('stop', 'cmd_vel'):
-                    end = ev.t_s
-        if begin is None:
-            return None
-        return (begin, self.duration_s if end is None else end)
 
 
 # ------------------------------------------------------------------------------- parsing helpers
@@ -414,97 +308,3 @@ def load_scenario(arg: str) -> Scenario:
         return parse_scenario(data, default_name=path.stem)
     except ScenarioError as exc:
         raise ScenarioError(f'{path}: {exc}') from None
-
-
-# ------------------------------------------------------------------------------- timeline cursor
-class Timeline:
-    """Hands out each event once, when the scenario time reaches it."""
-
-    def __init__(self, events: Iterable[Event]) -> None:
-        self._events = sorted(events, key=lambda e: (e.t_s, e.index))
-        self._next = 0
-
-    def due(self, t_s: float) -> list[Event]:
-        """Events with ``t_s <= t_s`` not handed out before, in time order."""
-        out = []
-        while self._next < len(self._events) and self._events[self._next].t_s <= t_s + 1e-9:
-            out.append(self._events[self._next])
-            self._next += 1
-        return out
-
-    @property
-    def remaining(self) -> int:
-        return len(self._events) - self._next
-
-
-# ------------------------------------------------------------------------------- processes
-def select_nodes(scenario: Scenario, *, logger: bool = True,
-                 table: Iterable[NodeEntry] = DEFAULT_NODES) -> list[NodeEntry]:
-    """Entries to start: the scenario's list, without the logger if ``logger`` is False."""
-    return [n for n in table if n.name in scenario.nodes and (logger or n.role != 'logger')]
-
-
-def node_parameters(entry: NodeEntry, scenario: Scenario, run_dir: Path,
-                    realtime: bool = False) -> dict[str, Any]:
-    """ROS parameters of one process (written to its params file)."""
-    params: dict[str, Any] = {}
-    if entry.use_sim_time:
-        params['use_sim_time'] = True
-    if entry.role == 'bridge':
-        params.update(scenario.sim)
-        params['clock_mode'] = 'realtime' if realtime else scenario.clock_mode
-        if params['clock_mode'] == 'realtime':
-            params['realtime_factor'] = scenario.realtime_factor
-    if entry.role == 'logger':
-        params['output_dir'] = str(run_dir / 'bag')
-    params.update(scenario.params.get(entry.name, {}))
-    return params
-
-
-def params_yaml(params: dict[str, Any]) -> str:
-    """A ROS 2 parameters file for whatever node runs in the process (``/**`` wildcard).
-    Floats are written with a decimal point, so rcl reads them as doubles."""
-    return yaml.safe_dump({'/**': {'ros__parameters': params}}, default_flow_style=False)
-
-
-def node_command(entry: NodeEntry, python: str, params_file: Path | None = None) -> list[str]:
-    """argv that runs ``entry.module.main()`` with ``python`` (works without a ``__main__``
-    guard and in every install layout where the module is importable)."""
-    code = f'import sys; from {entry.module} import main; sys.exit(main())'
-    argv = [python, '-c', code, '--ros-args', '-r', f'__node:={entry.name}']
-    if params_file is not None:
-        argv += ['--params-file', str(params_file)]
-    return argv
-
-
-def random_domain_id(rng: random.Random | None = None) -> int:
-    """A ROS_DOMAIN_ID in 1..101 (valid for every participant index on Linux)."""
-    return (rng or random).randint(1, 101)
-
-
-def child_env(base: dict[str, str], domain_id: int, log_dir: Path) -> dict[str, str]:
-    """Clean environment copy for a node process: no inherited bootstrap guard, isolated domain,
-    localhost discovery, ROS logs in the run directory, headless MuJoCo, unbuffered output."""
-    env = {k: v for k, v in base.items() if k != '_ROS_WHEELS_BOOTSTRAP_COMPLETE'}
-    env['ROS_DOMAIN_ID'] = str(int(domain_id))
-    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    env['ROS_LOG_DIR'] = str(log_dir)
-    env.setdefault('MUJOCO_GL', 'egl')
-    env.setdefault('MPLBACKEND', 'Agg')
-    env['PYTHONUNBUFFERED'] = '1'
-    return env
-
-
-def wall_timeout_s(duration_s: float, factor: float, startup_s: float = 60.0) -> float:
-    """Wall-clock budget of a run [s]: startup allowance + ``factor`` x the scenario length."""
-    return startup_s + max(0.0, factor) * duration_s
-
-
-def run_dir_name(scenario_name: str, utc_stamp: str) -> str:
-    """``<UTC timestamp>_<scenario>``."""
-    return f'{utc_stamp}_{scenario_name}'
-
-
-def default_runs_dir() -> Path:
-    """``$NAO_RUNS_DIR`` or ``./runs``."""
-    return Path(os.environ.get('NAO_RUNS_DIR', 'runs'))

@@ -1,4 +1,5 @@
-"""Tests of nao_walk.lipm against hand-derived values, a numeric root finder and an ideal LIPM."""
+"""Tests of nao_walk.lipm (the planner) against hand-derived values, a numeric root finder and an
+ideal LIPM; the re-exported names of lipm_types, lipm_flow and lipm_alternative."""
 from __future__ import annotations
 
 import math
@@ -7,20 +8,13 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from nao_walk.lipm import (AlternativeXEstimator, ComState, LipmError, LipmParams, Side, Status,
-                           StepCommand, alternative_step, com_at, commanded_step, fit_x_window,
-                           fit_y, flow, plan_x, predict, solve_switch_times, to_next_frame,
-                           update_from_measurement, zmp)
+from nao_walk import lipm, lipm_alternative, lipm_flow, lipm_types
+from nao_walk.lipm import (ComState, LipmError, LipmParams, Side, Status, StepCommand, com_at,
+                           commanded_step, fit_y, flow, plan_x, predict, solve_switch_times,
+                           to_next_frame, update_from_measurement)
 
 P = LipmParams()
 K = P.k
-
-
-def test_k_and_nominal_phase_hand_values():
-    assert K == pytest.approx(math.sqrt(9.81 / 0.26))  # 6.1425 1/s
-    # cosh(k t_e) = D / (2 y0) = 0.10 / 0.07
-    assert P.nominal_half_phase_s == pytest.approx(math.acosh(0.10 / 0.07) / K)
-    assert P.nominal_phase_s == pytest.approx(0.2916, abs=1e-4)
 
 
 def _numeric_switch(y0, ny0, a, k):
@@ -123,16 +117,6 @@ def test_plan_x_step_limited_keeps_continuity():
     assert xp.status & Status.STEP_LIMITED and xp.step == P.step_x_min_m
     assert np.max(np.abs(_rows_515(xp, K, 0.0, te, ntb, 0.0, -1.0))) < 1e-12
     assert xp.next_x0 != 0.0
-
-
-def test_zmp_at_pendulum_origin():
-    r, x0, xd0 = 0.013, -0.02, 0.25
-    ts = np.linspace(-0.1, 0.1, 2001)
-    h = ts[1] - ts[0]
-    pos = r + x0 * np.cosh(K * ts) + xd0 * np.sinh(K * ts) / K
-    acc = np.gradient(np.gradient(pos, h), h)
-    p = zmp(pos[5:-5], acc[5:-5], P.com_height_m, P.gravity_mps2)
-    assert np.max(np.abs(p - r)) < 1e-6
 
 
 def test_commanded_step_side_and_turn():
@@ -282,43 +266,6 @@ def test_to_next_frame_rotation():
     assert (c.x, c.y, c.vx, c.vy) == pytest.approx((0.1, 0.0, 0.0, -1.0))
 
 
-def test_alternative_fit_and_step():
-    x0, xd0 = 0.004, 0.3
-    ts = np.arange(-0.10, 0.0001, 0.01)
-    xs = x0 * np.cosh(K * ts) + xd0 * np.sinh(K * ts) / K
-    assert fit_x_window(ts[-2:], xs[-2:], K) == pytest.approx((x0, xd0))
-    rng = np.random.default_rng(1)
-    e2, ew = [], []
-    for _ in range(200):
-        noisy = xs + rng.normal(0, 0.001, xs.size)
-        e2.append(fit_x_window(ts[-2:], noisy[-2:], K)[1] - xd0)
-        ew.append(fit_x_window(ts[-8:], noisy[-8:], K)[1] - xd0)
-    assert np.sqrt(np.mean(np.square(ew))) < np.sqrt(np.mean(np.square(e2))) / 3
-    # corrected eq. 8.26-8.30: the next phase starts over its origin at t = 0
-    te, ntb = 0.1458, -0.1458
-    xe, xde = flow(x0, xd0, K, te)
-    step, nx0, nxd0 = alternative_step(xe, xde, ntb, K, v_cmd=0.2)
-    xb, xdb = flow(nx0, nxd0, K, ntb)
-    assert nx0 == 0.0 and xdb == pytest.approx(xde) and xe - step == pytest.approx(xb)
-    # eq. 8.31-8.33 variant for a backward-moving CoM under a forward command
-    step, nx0, nxd0 = alternative_step(0.0, -0.2, ntb, K, v_cmd=0.2)
-    xb, xdb = flow(nx0, nxd0, K, ntb)
-    assert nxd0 == 0.0 and xdb == pytest.approx(-0.2) and -step == pytest.approx(xb)
-    assert step < 0
-
-
-def test_alternative_estimator_window_and_reframe():
-    est = AlternativeXEstimator(window=3)
-    for i, x in enumerate([0.0, 0.01, 0.02, 0.03]):
-        est.add(i * 0.01, x)
-    est.add(float('nan'), 1.0)
-    est.reframe(0.05)
-    x0, xd0 = est.fit(0.03, 0.0, K)
-    assert x0 == pytest.approx(-0.02, abs=2e-4) and xd0 == pytest.approx(1.0, rel=0.02)
-    with pytest.raises(LipmError):
-        AlternativeXEstimator(window=1)
-
-
 def test_bad_inputs():
     ph = update_from_measurement(P, Side.LEFT, ComState(0.0, -0.035, 0.0, 0.0), StepCommand())
     bad = update_from_measurement(P, Side.LEFT, ComState(float('nan'), 0, 0, 0), StepCommand(), ph)
@@ -342,20 +289,6 @@ def test_bad_inputs():
     assert wide.t_e > 0
 
 
-def test_alternative_step_speed_gain():
-    te, ntb = 0.1458, -0.1458
-    T = 2 * 0.1458
-    thesis = alternative_step(0.03, 0.25, ntb, K, 0.1)
-    assert alternative_step(0.03, 0.25, ntb, K, 0.1, speed_gain=0.0) == thesis
-    step, nx0, nxd0 = alternative_step(0.03, 0.25, ntb, K, 0.1, speed_gain=1.0, period=T)
-    xb, vb = flow(nx0, nxd0, K, ntb)             # next phase start (rel. its origin)
-    assert vb == pytest.approx(0.25) and 0.03 - step == pytest.approx(xb)
-    x_end, _ = flow(xb, vb, K, T)
-    assert (x_end - xb) / T == pytest.approx(0.1)   # next phase mean speed = command
-    half = alternative_step(0.03, 0.25, ntb, K, 0.1, speed_gain=0.5, period=T)[0]
-    assert half == pytest.approx(0.5 * (thesis[0] + step))
-
-
 def test_lateral_ankle_strategy_shifts_origin_outwards():
     # left support, CoM 5 cm right of the foot moving left at 0.37 m/s: overswing for r_y = 0
     com = ComState(0.0, -0.05, 0.0, 0.37)
@@ -376,3 +309,18 @@ def test_lateral_ankle_strategy_shifts_origin_outwards():
                            params=LipmParams(origin_y_outward_max_m=0.0))
     assert any(r['flags'] & Status.OVERSWING for r in rec0[6:])
     assert rec0[-1].get('fell') and not rec[-1].get('fell')
+
+
+def test_moved_names_are_re_exported_unchanged():
+    """``from nao_walk.lipm import X`` keeps working for every name that moved out."""
+    moved = {lipm_types: ('MAX_POSITION_M', 'MAX_SPEED_MPS', 'LipmError', 'Side', 'Status',
+                          'LipmParams', 'ComState', 'Step', 'StepCommand', 'SwitchTimes', 'XPlan',
+                          'PendulumPhase'),
+             lipm_flow: ('flow', 'zmp'),
+             lipm_alternative: ('fit_x_window', 'alternative_step', 'plan_x_alternative',
+                                'AlternativeXEstimator')}
+    for module, names in moved.items():
+        for name in names:
+            assert getattr(lipm, name) is getattr(module, name), name
+            assert name in lipm.__all__, name
+    assert all(hasattr(lipm, name) for name in lipm.__all__)

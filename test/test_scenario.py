@@ -12,7 +12,7 @@ import pytest
 import yaml
 
 from nao_walk import scenario as runner
-from nao_walk.scenario_spec import NodeEntry
+from nao_walk import scenario_graph, scenario_runner_node
 
 
 def clean_env() -> dict[str, str]:
@@ -116,42 +116,6 @@ def test_bad_scenario_exits_2_without_a_run_dir(tmp_path: Path):
     assert not (tmp_path / 'runs').exists()
 
 
-def test_missing_node_module_is_skipped_with_a_warning(tmp_path: Path, capsys):
-    graph = runner.Graph(tmp_path, 7)
-    ok = graph.start(NodeEntry('planner', 'nao_walk.no_such_node_module', 'walking'), {})
-    assert ok is False and graph.procs == {}
-    assert graph.info['planner'] == {'module': 'nao_walk.no_such_node_module', 'started': False,
-                                     'reason': 'module not importable'}
-    assert 'WARNING: planner: module nao_walk.no_such_node_module not importable' \
-        in capsys.readouterr().out
-    assert graph.env['ROS_DOMAIN_ID'] == '7' and (tmp_path / 'logs').is_dir()
-    graph.close()
-
-
-def test_graph_kill_and_stop_escalation(tmp_path: Path):
-    """Fault injection kill is not a failure; a process ignoring SIGINT gets SIGTERM."""
-    graph = runner.Graph(tmp_path, 9)
-    sleeper = [sys.executable, '-c', 'import time; time.sleep(30)']
-    stubborn = [sys.executable, '-c', 'import signal, sys, time; '
-                'signal.signal(signal.SIGINT, signal.SIG_IGN); print("up", flush=True); '
-                'time.sleep(30)']
-    for name, argv in (('victim', sleeper), ('stubborn', stubborn)):
-        graph.procs[name] = subprocess.Popen(argv, env=clean_env(), stdout=subprocess.PIPE)
-        graph.info[name] = {'started': True}
-    graph.procs['stubborn'].stdout.readline()           # SIGINT handler installed
-    assert graph.kill('victim', 1.5) is True
-    graph.procs['victim'].wait(timeout=10)
-    assert graph.dead() == [] and graph.info['victim']['killed_at_s'] == 1.5
-    assert graph.kill('victim', 2.0) is False
-    graph.stop(['victim', 'stubborn'], grace_s=0.3)
-    assert graph.info['victim']['returncode'] == -9
-    assert graph.info['stubborn']['escalated'] == ['SIGTERM']
-    assert graph.info['stubborn']['returncode'] == -15
-    for p in graph.procs.values():
-        p.stdout.close()
-    graph.close()
-
-
 def test_sigint_stops_the_graph_cleanly_and_still_reports(tmp_path: Path):
     """Ctrl-C on the runner: every node stopped by SIGINT (exit 0), report written, exit 1."""
     path = tmp_path / 'long.yaml'
@@ -181,20 +145,14 @@ def test_sigint_stops_the_graph_cleanly_and_still_reports(tmp_path: Path):
     assert (run_dir / 'ground_truth.csv').is_file()
 
 
-def test_pick_domain_id_skips_a_domain_in_use(monkeypatch):
-    """A node already running in the first candidate domain makes the probe pick the next one."""
-    env = clean_env()
-    env.update(ROS_DOMAIN_ID='97', ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
-    other = subprocess.Popen([sys.executable, '-c', (
-        'import rclpy, sys; rclpy.init(); n = rclpy.create_node("other_graph"); '
-        'print("up", flush=True); rclpy.spin(n)')], env=env, stdout=subprocess.PIPE, text=True)
-    try:
-        assert other.stdout.readline().strip() == 'up'
-        candidates = iter([97, 98])
-        monkeypatch.setattr(runner.spec, 'random_domain_id', lambda *a: next(candidates))
-        monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-        assert runner.pick_domain_id(probe_s=3.0) == 98
-    finally:
-        other.terminate()
-        other.wait(timeout=10)
-        other.stdout.close()
+def test_moved_names_are_re_exported_unchanged():
+    """``from nao_walk.scenario import X`` keeps working for the names that moved out."""
+    for name in ('GraphError', 'DomainSharedError', 'Graph', 'pick_domain_id'):
+        assert getattr(runner, name) is getattr(scenario_graph, name), name
+    for name in ('make_runner_node', 'PROGRESS_EVERY_S', 'CMD_PERIOD_S'):
+        assert getattr(runner, name) is getattr(scenario_runner_node, name), name
+    assert all(hasattr(runner, name) for name in runner.__all__)
+    assert runner.parse_args([]).scenario == 'demo'
+    opts = runner.parse_args(['stand', '--realtime', '--no-logger', '--timeout-factor', '3'])
+    assert (opts.scenario, opts.realtime, opts.no_logger, opts.timeout_factor) == \
+        ('stand', True, True, 3.0)

@@ -1,14 +1,12 @@
-"""Scenario YAML parsing/validation, timeline, node table and process helpers (no ROS)."""
+"""Scenario YAML parsing and validation, loading by path or name, re-exported names (no ROS)."""
 from __future__ import annotations
 
-import math
-import random
 from pathlib import Path
 
 import pytest
 import yaml
 
-from nao_walk import scenario_spec as spec
+from nao_walk import scenario_launch, scenario_spec as spec, scenario_types
 from nao_walk.scenario_spec import ScenarioError, parse_scenario
 
 GOOD = """
@@ -48,54 +46,10 @@ def test_good_scenario_parses_with_types_and_sorted_events():
     assert s.nodes == spec.NODE_NAMES
 
 
-def test_command_at_and_walking_interval():
-    s = parse_scenario(yaml.safe_load(GOOD))
-    assert s.command_at(0.0).is_zero and s.command_at(1.99).is_zero
-    assert s.command_at(2.0).vx_mps == 0.2
-    assert s.command_at(10.0) == spec.CmdVel(0.3, 0.0, 0.1)
-    assert s.command_at(18.0).is_zero and s.command_at(20.0).is_zero
-    assert s.walking_interval() == (2.0, 18.0)
-    # no stop: walking to the end; never moving: None; start event counts as walking
-    assert parse_scenario(good(timeline=[{'t_s': 1, 'cmd_vel': {'vx_mps': 0.1}}])) \
-        .walking_interval() == (1.0, 20.0)
-    assert parse_scenario(good(timeline=[])).walking_interval() is None
-    assert parse_scenario(good(timeline=[{'t_s': 1, 'start': True}, {'t_s': 9, 'stop': True}])) \
-        .walking_interval() == (1.0, 9.0)
-    # zero cmd_vel ends the interval, a later non-zero one re-opens it
-    tl = [{'t_s': 1, 'cmd_vel': {'vx_mps': 0.1}}, {'t_s': 5, 'cmd_vel': {}},
-          {'t_s': 7, 'cmd_vel': {'vy_mps': 0.05}}, {'t_s': 15, 'stop': True}]
-    assert parse_scenario(good(timeline=tl)).walking_interval() == (1.0, 15.0)
-
-
 def test_kill_event():
     s = parse_scenario(good(timeline=[{'t_s': 4, 'kill': 'kinematics'}]))
     assert s.events[0].kind == 'kill' and s.events[0].node == 'kinematics'
     assert s.walking_interval() is None
-
-
-def test_timeline_hands_out_each_event_once_in_order():
-    s = parse_scenario(yaml.safe_load(GOOD))
-    tl = spec.Timeline(s.events)
-    assert tl.due(1.0) == []
-    assert [e.t_s for e in tl.due(8.0)] == [2.0, 8.0]
-    assert tl.due(8.0) == [] and tl.remaining == 2
-    assert [e.kind for e in tl.due(100.0)] == ['push', 'stop'] and tl.remaining == 0
-
-
-def test_push_directions_impulse_and_world_force():
-    s = parse_scenario(yaml.safe_load(GOOD))
-    push = s.pushes[0].push
-    assert push.impulse_Ns == pytest.approx(3.0)
-    assert push.force_world(0.0) == pytest.approx((0.0, 30.0, 0.0))
-    # heading frame: robot turned +90 deg -> its left is world -x
-    assert push.force_world(math.pi / 2) == pytest.approx((-30.0, 0.0, 0.0), abs=1e-12)
-    assert push.frame_id() == 'base_link@0.1'
-    frontal = spec._push({'force_N': 20, 'duration_s': 0.2, 'direction': 'frontal'}, 'p')
-    assert frontal.force_world(0.0) == pytest.approx((-20.0, 0.0, 0.0))
-    vec = spec._push({'force_N': 10, 'duration_s': 0.1, 'direction': [3, 4, 0], 'frame': 'world',
-                      'body': 'r_sole'}, 'p')
-    assert vec.direction == 'vector' and vec.force_world(1.0) == pytest.approx((6.0, 8.0, 0.0))
-    assert vec.frame_id() == 'r_sole@0.1'
 
 
 @pytest.mark.parametrize('changes, message', [
@@ -197,36 +151,16 @@ def test_load_errors_name_the_file(tmp_path: Path):
     assert spec.load_scenario(str(ok)).name == 'short'
 
 
-def test_node_selection_parameters_and_params_file(tmp_path: Path):
-    s = parse_scenario(good(nodes=['sim_bridge', 'walking_engine', 'nao_logger']))
-    assert [n.name for n in spec.select_nodes(s)] == ['sim_bridge', 'walking_engine', 'nao_logger']
-    assert [n.name for n in spec.select_nodes(s, logger=False)] == ['sim_bridge', 'walking_engine']
-    bridge, engine, logger = spec.select_nodes(s)
-    pb = spec.node_parameters(bridge, s, tmp_path)
-    assert 'use_sim_time' not in pb and pb['clock_mode'] == 'lockstep' and pb['dead_time_s'] == 0.0
-    assert spec.node_parameters(bridge, s, tmp_path, realtime=True)['realtime_factor'] == 1.0
-    assert spec.node_parameters(engine, s, tmp_path) == {'use_sim_time': True,
-                                                         'step_duration_s': 0.5}
-    assert spec.node_parameters(logger, s, tmp_path)['output_dir'] == str(tmp_path / 'bag')
-    text = spec.params_yaml(pb)
-    back = yaml.safe_load(text)['/**']['ros__parameters']
-    assert back == pb
-    assert 'dead_time_s: 0.0' in text          # a decimal point: rcl reads a double
-
-
-def test_command_env_and_helpers(tmp_path: Path):
-    entry = spec.DEFAULT_NODES[0]
-    argv = spec.node_command(entry, '/venv/bin/python', tmp_path / 'p.yaml')
-    assert argv[:2] == ['/venv/bin/python', '-c']
-    assert 'from nao_sim_bridge.bridge_node import main' in argv[2]
-    assert argv[3:] == ['--ros-args', '-r', '__node:=sim_bridge', '--params-file',
-                        str(tmp_path / 'p.yaml')]
-    env = spec.child_env({'_ROS_WHEELS_BOOTSTRAP_COMPLETE': '1', 'PATH': '/bin',
-                          'ROS_DOMAIN_ID': '5'}, 42, tmp_path)
-    assert '_ROS_WHEELS_BOOTSTRAP_COMPLETE' not in env and env['PATH'] == '/bin'
-    assert env['ROS_DOMAIN_ID'] == '42' and env['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'LOCALHOST'
-    assert env['ROS_LOG_DIR'] == str(tmp_path)
-    ids = {spec.random_domain_id(random.Random(k)) for k in range(200)}
-    assert min(ids) >= 1 and max(ids) <= 101 and len(ids) > 50
-    assert spec.wall_timeout_s(30.0, 10.0) == 360.0 and spec.wall_timeout_s(3.0, 0.0, 5.0) == 5.0
-    assert spec.run_dir_name('demo', '20261213T120000Z') == '20261213T120000Z_demo'
+def test_moved_names_are_re_exported_unchanged():
+    """``from nao_walk.scenario_spec import X`` keeps working for the names that moved out."""
+    moved = {scenario_types: ('DEFAULT_SERVICES', 'CmdVel', 'Push', 'Event', 'Scenario',
+                              'Timeline'),
+             scenario_launch: ('NodeEntry', 'DEFAULT_NODES', 'NODE_NAMES', 'select_nodes',
+                               'node_parameters', 'params_yaml', 'node_command',
+                               'random_domain_id', 'child_env', 'wall_timeout_s', 'run_dir_name',
+                               'default_runs_dir')}
+    for module, names in moved.items():
+        for name in names:
+            assert getattr(spec, name) is getattr(module, name), name
+            assert name in spec.__all__, name
+    assert all(hasattr(spec, name) for name in spec.__all__)
