@@ -57,7 +57,9 @@ below and must not depend on ``layout``. Fields 0-12 keep their indices from the
 
 ``/walk/gait_command`` (std_msgs/Float64MultiArray, walking_engine -> lipm_model, ``GAIT_COMMAND_FIELDS``):
 ``mode`` (0 idle, 1 walk, 2 stop), ``vx`` ``vy`` [m/s] ``wz`` [rad/s] (ramped command), ``support``
-(+1/-1), ``other_x`` ``other_y`` [m] ``other_yaw`` [rad] (pose of the non-support sole), ``final_allowed``.
+(+1/-1), ``other_x`` ``other_y`` [m] ``other_yaw`` [rad] (pose of the non-support sole), ``final_allowed``,
+``stamp_sec`` ``stamp_nanosec`` (the sensor cycle this command answers; ``lipm_model`` holds the next
+cycle's CoM state until it is in, see ``nao_walk.cycle_gate``).
 """
 from __future__ import annotations
 
@@ -106,6 +108,7 @@ LIPM_UNITS: dict[str, str] = {
 }
 GAIT_COMMAND_FIELDS: tuple[str, ...] = (
     'mode', 'vx', 'vy', 'wz', 'support', 'other_x', 'other_y', 'other_yaw', 'final_allowed',
+    'stamp_sec', 'stamp_nanosec',
 )
 GAIT_COMMAND_SIZE = len(GAIT_COMMAND_FIELDS)
 

@@ -13,6 +13,10 @@ and /walk/gait_command (std_msgs/Float64MultiArray from ``walking_engine``, layo
 CoM state arrives for ``lipm_model.open_loop_after_s`` while a phase runs, the model runs open
 loop on the node clock (100 Hz) and flags its output ``closed_loop = 0``; the engine stops
 after its ``gait.sensor_timeout_s``.
+
+Ordering: the CoM state of cycle k is processed only once the engine's gait command answering
+cycle k-1 is in (:class:`nao_walk.cycle_gate.CycleGate`), so a loaded machine cannot make the
+model plan with a stale command; without gait commands (engine gone) it runs ungated.
 """
 from __future__ import annotations
 
@@ -21,6 +25,7 @@ from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 from nao_logger import walk_topics as wt
+from nao_walk.cycle_gate import CycleGate
 from nao_walk.lipm import ComState, Side
 from nao_walk.lipm_msg import LipmMessageError, pack, unpack_command
 from nao_walk.pendulum_model import GaitCommand, PendulumModel, PendulumOutput
@@ -37,6 +42,7 @@ class LipmModelNode(Node):
         self.command = GaitCommand()
         self.open_loop_after_s = cfg.model.open_loop_after_s
         self._last_com_ns: int | None = None
+        self.gate: CycleGate[tuple[int, ComState, Side]] = CycleGate()
         self.rejected = 0
         self.pub_lipm = self.create_publisher(Float64MultiArray, wt.LIPM, CONTROL_QOS)
         self.create_subscription(Odometry, wt.COM_STATE, self._on_com_state, CONTROL_QOS)
@@ -53,6 +59,9 @@ class LipmModelNode(Node):
             self.command = unpack_command(msg.data)
         except LipmMessageError as exc:
             self._reject(f'/walk/gait_command: {exc}')
+            return
+        for item in self.gate.feedback(self.command.stamp_ns):
+            self._run(*item)
 
     def _on_com_state(self, msg: Odometry) -> None:
         side = FRAME_SIDE.get(msg.header.frame_id)
@@ -63,11 +72,15 @@ class LipmModelNode(Node):
             return
         ns = stamp_ns(msg.header.stamp)
         self._last_com_ns = ns
+        for item in self.gate.offer(ns, (ns, com, side)):
+            self._run(*item)
+
+    def _run(self, ns: int, com: ComState, side: Side) -> None:
         self._publish(self.model.update(ns * 1e-9, com, side, self.command), ns)
 
     def _watchdog(self) -> None:
         now = self.get_clock().now().nanoseconds
-        if self._last_com_ns is None or self.model.phase is None:
+        if self._last_com_ns is None or self.model.phase is None or self.gate.holding:
             return
         if (now - self._last_com_ns) * 1e-9 <= self.open_loop_after_s:
             return

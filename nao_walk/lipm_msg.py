@@ -72,7 +72,8 @@ def pack_command(cmd: GaitCommand) -> list[float]:
     """Values in the order of ``GAIT_COMMAND_FIELDS``."""
     c, o = cmd.command, cmd.other_sole
     return [float(v) for v in (int(cmd.mode), c.vx, c.vy, c.wz, int(cmd.support), o.x, o.y,
-                               o.theta, 1.0 if cmd.final_allowed else 0.0)]
+                               o.theta, 1.0 if cmd.final_allowed else 0.0,
+                               cmd.stamp_ns // 1_000_000_000, cmd.stamp_ns % 1_000_000_000)]
 
 
 def unpack_command(data) -> GaitCommand:
@@ -86,4 +87,5 @@ def unpack_command(data) -> GaitCommand:
         raise LipmMessageError(f'gait command mode {v[0]} / support {v[4]} out of range')
     return GaitCommand(mode=GaitMode(int(v[0])), command=StepCommand(v[1], v[2], v[3]),
                        support=Side(int(v[4])), other_sole=Step(v[5], v[6], v[7]),
-                       final_allowed=v[8] != 0.0)
+                       final_allowed=v[8] != 0.0,
+                       stamp_ns=int(v[9]) * 1_000_000_000 + int(v[10]))

@@ -74,7 +74,8 @@ class GaitCommand:
     ``command``: ramped velocity command [m/s, m/s, rad/s]; ``support``: the engine's support
     side (the model's side while idle, the first phase's side when a walk begins); ``other_sole``: pose (x, y, yaw) of the non-support
     sole in the support-foot ground frame [m, m, rad] (transforms a CoM state given in that
-    sole's frame); ``final_allowed``: the engine's command has ramped to zero.
+    sole's frame); ``final_allowed``: the engine's command has ramped to zero; ``stamp_ns``:
+    the sensor cycle the engine answered with this command [ns].
     """
 
     mode: GaitMode = GaitMode.IDLE
@@ -82,6 +83,7 @@ class GaitCommand:
     support: Side = Side.LEFT
     other_sole: Step = Step(0.0, -0.1, 0.0)
     final_allowed: bool = False
+    stamp_ns: int = 0
 
 
 @dataclass(frozen=True)

@@ -1,8 +1,10 @@
 """``state_estimator``: sensors → torso tilt, filtered CoM state, support foot, odometry.
 
 Subscribes /joint_states, /imu, /fsr (one set per DCM cycle, matched by stamp) and /walk/lipm
-(support side and pendulum origin chosen by the walking engine). When all three sensor
-messages of a cycle are in, it runs :class:`nao_walk.state_estimation.StateEstimator` and
+(support side and pendulum origin planned by ``lipm_model``). When all three sensor messages of
+a cycle are in and the /walk/lipm answering the previous cycle has arrived
+(:class:`nao_walk.cycle_gate.CycleGate`: repeatable lockstep runs on a loaded machine; ungated
+while no /walk/lipm arrives), it runs :class:`nao_walk.state_estimation.StateEstimator` and
 publishes, stamped with the sensor stamp:
 
 - /walk/com_state (nav_msgs/Odometry): header.frame_id = support sole ('l_sole'/'r_sole',
@@ -27,6 +29,8 @@ from std_msgs.msg import Float64MultiArray, Int8
 
 from nao_logger import walk_topics as wt
 from nao_walk import transforms as tf
+from nao_walk.cycle_gate import CycleGate
+from nao_walk.lipm_msg import LipmMessageError, unpack as unpack_lipm
 from nao_walk.lipm import Side
 from nao_walk.odometry import FootstepOdometry, yaw_to_quaternion
 from nao_walk.robot_model import JOINT_NAMES
@@ -54,6 +58,7 @@ class StateEstimatorNode(Node):
         self.origin: tuple[float, float] | None = None
         self._joint_index: dict[str, int] | None = None
         self._pending: dict[int, dict[str, object]] = {}
+        self.gate: CycleGate[tuple[object, dict]] = CycleGate()
         self.rejected = 0
         self.pub_com = self.create_publisher(Odometry, wt.COM_STATE, CONTROL_QOS)
         self.pub_support = self.create_publisher(Int8, wt.SUPPORT_FOOT, CONTROL_QOS)
@@ -73,7 +78,8 @@ class StateEstimatorNode(Node):
             del self._pending[ns]
             for old in [k for k in self._pending if k < ns]:
                 del self._pending[old]     # incomplete older cycles: never completed
-            self._process(stamp, entry)
+            for item in self.gate.offer(ns, (stamp, entry)):
+                self._process(*item)
         elif len(self._pending) > 20:
             self._pending.pop(min(self._pending))
 
@@ -105,17 +111,16 @@ class StateEstimatorNode(Node):
         self._collect(msg.header.stamp, 'fsr', f)
 
     def _on_lipm(self, msg: Float64MultiArray) -> None:
-        d = msg.data
-        if len(d) != wt.LIPM_SIZE:
-            self._reject(f'/walk/lipm with {len(d)} values (expected {wt.LIPM_SIZE})')
+        try:
+            out, answered = unpack_lipm(msg.data)
+        except LipmMessageError as exc:
+            self._reject(f'/walk/lipm: {exc}')
             return
-        side = d[wt.LIPM_INDEX['support']]
-        if side in (1.0, -1.0):
-            self.gait_support = Side(int(side))
+        self.gait_support = out.side
         # the pendulum origin is the filter's model prior in single support only
-        single = d[wt.LIPM_INDEX['t_e']] > 0.0
-        self.origin = (d[wt.LIPM_INDEX['origin_x']], d[wt.LIPM_INDEX['origin_y']]) if single \
-            else None
+        self.origin = out.origin if out.t_e > 0.0 else None
+        for item in self.gate.feedback(answered):
+            self._process(*item)
 
     def _reject(self, why: str) -> None:
         self.rejected += 1

@@ -26,6 +26,7 @@ Faults: /imu feeds :class:`nao_walk.fall_detector.FallDetector` (accelerometer t
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Twist
@@ -40,7 +41,8 @@ from nao_walk.fall_detector import FallDetector, FallParams
 from nao_walk.gait import WalkingEngine, WalkTargets
 from nao_walk.ik_targets import SIDE_NAME, swing_matrix, torso_rpy
 from nao_walk.lipm_msg import LipmMessageError, pack_command, unpack
-from nao_walk.ros_io import CONTROL_QOS, declare_section, spin_node, stamp_s, walk_config_parameters
+from nao_walk.ros_io import (CONTROL_QOS, declare_section, spin_node, stamp_ns, stamp_s,
+                              walk_config_parameters)
 from nao_walk.targets_msg import encode
 
 class WalkingEngineNode(Node):
@@ -138,7 +140,7 @@ class WalkingEngineNode(Node):
         command = Float64MultiArray()
         command.layout.dim = [MultiArrayDimension(label='gait_command', size=wt.GAIT_COMMAND_SIZE,
                                                   stride=wt.GAIT_COMMAND_SIZE)]
-        command.data = pack_command(self.engine.gait_command())
+        command.data = pack_command(replace(self.engine.gait_command(), stamp_ns=stamp_ns(stamp)))
         self.pub_command.publish(command)
         self.pub_tilt.publish(Float64(data=float(tg.torso_pitch)))
         self.pub_state.publish(String(data=tg.state.value))

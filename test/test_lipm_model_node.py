@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import random
 import time
+from dataclasses import replace
 
 import pytest
 import rclpy
@@ -26,7 +27,9 @@ ACTIVE = FLAG_BITS['active']
 
 
 class Harness:
-    """The node under test and a test node on one executor (default context, random domain)."""
+    """The node under test and a test node on one executor (default context, random domain).
+    The test node plays the walking engine: it answers every /walk/lipm with the current gait
+    command stamped with that cycle (the node holds the next CoM state until then)."""
 
     def __init__(self) -> None:
         self.domain = random.randint(1, 100)
@@ -46,6 +49,8 @@ class Harness:
         self.pub_cmd = self.node.create_publisher(Float64MultiArray, wt.GAIT_COMMAND, QOS)
         self.base_ns = 0
         self.n_com = 0
+        self.cmd = GaitCommand()
+        self.answered_ns = 0
 
     def start_stamps(self, lead_s: float) -> None:
         """CoM stamps advance 10 ms from the node clock (wall time: use_sim_time is off) plus
@@ -99,13 +104,18 @@ class Harness:
         ns = self.next_stamp()
         self.pub_com.publish(self.com_msg(ns, **kw))
         assert self.spin_until(lambda: self.answers(ns), timeout_s), f'no /walk/lipm for {ns}'
+        self.answered_ns = ns
+        self.send_command(self.cmd)
         return self.answers(ns)[0]
 
     def send_command(self, cmd: GaitCommand) -> None:
+        """Publish ``cmd`` as the engine's answer to the last answered cycle."""
+        self.cmd = cmd
+        stamped = replace(cmd, stamp_ns=self.answered_ns)
         msg = Float64MultiArray()
-        msg.data = pack_command(cmd)
+        msg.data = pack_command(stamped)
         self.pub_cmd.publish(msg)
-        assert self.spin_until(lambda: self.dut.command == cmd, 2.0), 'command not received'
+        assert self.spin_until(lambda: self.dut.command == stamped, 2.0), 'command not received'
 
     def close(self) -> None:
         self.ex.shutdown()
@@ -208,7 +218,7 @@ def test_rejects_bad_com_states_and_gait_commands(harness):
         msg.data = data
         h.pub_cmd.publish(msg)
     assert h.spin_until(lambda: h.dut.rejected == len(bad) + 4, 2.0)
-    assert h.dut.command == WALK
+    assert replace(h.dut.command, stamp_ns=0) == WALK
     out, _ = unpack(h.send_com(vy=0.1))
     assert out.active and out.side == Side.LEFT
     # answers: exactly the accepted states
@@ -254,7 +264,8 @@ def test_runs_open_loop_when_com_state_stops(harness):
     assert h.spin_until(lambda: h.answers(ns), 2.0)
     d = h.answers(ns)[0]
     assert _flags(d) & (ACTIVE | CLOSED) == ACTIVE | CLOSED
-    # back to idle: the phase ends, the watchdog falls silent
+    # back to idle (the engine's answer to that state): the phase ends, the watchdog falls silent
+    h.answered_ns = ns
     h.send_command(GaitCommand(GaitMode.IDLE))
     ns = h.dut.get_clock().now().nanoseconds
     h.pub_com.publish(h.com_msg(ns))
@@ -263,3 +274,24 @@ def test_runs_open_loop_when_com_state_stops(harness):
     n_idle = len(h.lipm)
     h.spin_for(0.15)
     assert len(h.lipm) == n_idle
+
+
+def test_next_com_state_waits_for_the_gait_command_of_the_previous_cycle(harness):
+    # a loaded machine may deliver CoM state k+1 before the engine's command answering k:
+    # the node holds it and plans with the new command once that is in
+    h = harness
+    h.start_stamps(2.0)
+    h.send_command(WALK)
+    assert unpack(h.send_com(vy=0.1))[0].active       # answered, command for it sent
+    k = h.next_stamp()
+    h.pub_com.publish(h.com_msg(k, vy=0.1))           # answered; no command for k sent
+    assert h.spin_until(lambda: h.answers(k), 2.0)
+    k1 = h.next_stamp()
+    h.pub_com.publish(h.com_msg(k1, vy=0.1))
+    h.spin_for(0.1)
+    assert h.answers(k1) == [] and h.dut.gate.holding
+    h.answered_ns = k
+    h.send_command(GaitCommand(GaitMode.IDLE))         # the engine's answer to k
+    assert h.spin_until(lambda: h.answers(k1), 2.0)
+    out, _ = unpack(h.answers(k1)[0])
+    assert not out.active                             # planned with the command it waited for

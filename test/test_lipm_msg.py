@@ -66,7 +66,7 @@ def test_layout_size_and_stable_first_indices():
     assert all(wt.LIPM_INDEX[name] == i for i, name in enumerate(FIRST_13))
     assert len(set(wt.LIPM_FIELDS)) == wt.LIPM_SIZE
     assert set(wt.LIPM_UNITS) == set(wt.LIPM_FIELDS)
-    assert wt.GAIT_COMMAND_SIZE == len(wt.GAIT_COMMAND_FIELDS) == 9
+    assert wt.GAIT_COMMAND_SIZE == len(wt.GAIT_COMMAND_FIELDS) == 11
     assert FLAG_BITS == {'active': 1, 'switched': 2, 'final_phase': 4, 'stood': 8,
                          'closed_loop': 16}
 
@@ -158,7 +158,7 @@ def test_unpack_rejects_malformed_arrays():
     GaitCommand(),
     GaitCommand(GaitMode.WALK, StepCommand(0.2, -0.05, 0.3), Side.RIGHT, Step(0.03, 0.1, -0.1)),
     GaitCommand(GaitMode.STOP, StepCommand(0.0, 0.0, 0.0), Side.LEFT, Step(-0.02, -0.11, 0.2),
-                final_allowed=True),
+                final_allowed=True, stamp_ns=1_765_000_000_123_456_789),
 ])
 def test_command_round_trip(cmd):
     data = pack_command(cmd)
