@@ -2,7 +2,8 @@
 
 For each commanded forward speed (default 0.10 .. 0.45 m/s in 0.05 steps) and noise seed, walk
 ``--duration`` s (default 30) with the given overrides (SimRobot from config/sim.yaml: noise on,
-dead time 40 ms). A speed counts as stable when no seed fell. Reported per speed: survival,
+dead time 40 ms). The configured forward speed limit is lifted to the sweep's top speed unless
+the overrides set ``gait.max_forward_speed_mps``. A speed counts as stable when no seed fell. Reported per speed: survival,
 true speed (line fit of ground-truth torso x after the ramp), estimator speed, distance,
 mean speed = distance / time, yaw drift. The speed tracking error (true - commanded) is
 reported at ``--track`` speeds (default 0.1 0.2 0.3) from the same runs.
@@ -102,8 +103,11 @@ def main(args=None) -> int:
     p.add_argument('--tag', default=None)
     a = p.parse_args(args)
     flat = json.loads(a.overrides)
-    nest(flat)
     speeds = sorted(set(round(v, 4) for v in a.speeds + a.track))
+    # the engine clamps commands to gait.max_forward_speed_mps (config: the largest speed found
+    # stable); lift it to the sweep's top speed or every faster run would really walk slower
+    flat.setdefault('gait.max_forward_speed_mps', max(speeds))
+    nest(flat)
     tag = a.tag or time.strftime('speed_%Y%m%dT%H%M%S', time.gmtime())
     info = code_info()
     print(f'overrides {json.dumps(flat, sort_keys=True)}; speeds {speeds}; seeds {a.seeds}; '

@@ -42,7 +42,7 @@ from pathlib import Path
 import numpy as np
 
 RESULTS = Path(__file__).resolve().parent / 'results'
-SECTIONS = {'lipm': 'lipm', 'gait': 'gait', 'swing': 'swing', 'speed': 'speed',
+SECTIONS = {'lipm': 'lipm', 'lipm_model': 'model', 'gait': 'gait', 'swing': 'swing', 'speed': 'speed',
             'tilt_filter': 'tilt', 'com_filter': 'com_filter', 'kinematics': None}
 
 

@@ -1,10 +1,13 @@
 """``state_estimator``: sensors → torso tilt, filtered CoM state, support foot, odometry.
 
-Subscribes /joint_states, /imu, /fsr (one set per DCM cycle, matched by stamp) and /walk/lipm
-(support side and pendulum origin planned by ``lipm_model``). When all three sensor messages of
-a cycle are in and the /walk/lipm answering the previous cycle has arrived
+Subscribes /joint_states, /imu, /fsr (one set per DCM cycle, matched by stamp), /walk/lipm
+(support side and pendulum origin planned by ``lipm_model``) and /walk/targets (in double
+support the CoM target is the static ZMP). The CoM filter's model prior is the pendulum origin
+in single support and the CoM target in double support, both from the previous cycle (as in
+:class:`nao_walk.closed_loop.WalkController`). When all three sensor messages of a cycle are in
+and the /walk/lipm and /walk/targets answering the previous cycle have arrived
 (:class:`nao_walk.cycle_gate.CycleGate`: repeatable lockstep runs on a loaded machine; ungated
-while no /walk/lipm arrives), it runs :class:`nao_walk.state_estimation.StateEstimator` and
+while they do not arrive), it runs :class:`nao_walk.state_estimation.StateEstimator` and
 publishes, stamped with the sensor stamp:
 
 - /walk/com_state (nav_msgs/Odometry): header.frame_id = support sole ('l_sole'/'r_sole',
@@ -26,11 +29,13 @@ from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64MultiArray, Int8
+from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from nao_logger import walk_topics as wt
 from nao_walk import transforms as tf
 from nao_walk.cycle_gate import CycleGate
 from nao_walk.lipm_msg import LipmMessageError, unpack as unpack_lipm
+from nao_walk.targets_msg import TargetsMessageError, decode as decode_targets
 from nao_walk.lipm import Side
 from nao_walk.odometry import FootstepOdometry, yaw_to_quaternion
 from nao_walk.robot_model import JOINT_NAMES
@@ -56,6 +61,9 @@ class StateEstimatorNode(Node):
         self.odometry = FootstepOdometry(cfg.lipm.foot_separation_m)
         self.gait_support = Side.LEFT
         self.origin: tuple[float, float] | None = None
+        self._lipm_origin: tuple[float, float] | None = None
+        self._double: tuple[bool, tuple[float, float]] | None = None   # from /walk/targets
+        self._answered = {'lipm': -1, 'targets': -1}                   # stamps [ns]
         self._joint_index: dict[str, int] | None = None
         self._pending: dict[int, dict[str, object]] = {}
         self.gate: CycleGate[tuple[object, dict]] = CycleGate()
@@ -68,6 +76,8 @@ class StateEstimatorNode(Node):
         self.create_subscription(Imu, '/imu', self._on_imu, CONTROL_QOS)
         self.create_subscription(JointState, '/fsr', self._on_fsr, CONTROL_QOS)
         self.create_subscription(Float64MultiArray, wt.LIPM, self._on_lipm, CONTROL_QOS)
+        self.create_subscription(MultiDOFJointTrajectory, '/walk/targets', self._on_targets,
+                                 CONTROL_QOS)
 
     # ------------------------------------------------------------------ inputs
     def _collect(self, stamp, key: str, value) -> None:
@@ -117,9 +127,25 @@ class StateEstimatorNode(Node):
             self._reject(f'/walk/lipm: {exc}')
             return
         self.gait_support = out.side
-        # the pendulum origin is the filter's model prior in single support only
-        self.origin = out.origin if out.t_e > 0.0 else None
-        for item in self.gate.feedback(answered):
+        self._lipm_origin = out.origin
+        self._feedback('lipm', answered)
+
+    def _on_targets(self, msg: MultiDOFJointTrajectory) -> None:
+        try:
+            tg = decode_targets(msg)
+        except TargetsMessageError as exc:
+            self._reject(f'/walk/targets: {exc}')
+            return
+        self._double = (tg.double_support, (tg.com[0], tg.com[1]))
+        self._feedback('targets', stamp_ns(msg.header.stamp))
+
+    def _feedback(self, source: str, answered_ns: int) -> None:
+        self._answered[source] = max(self._answered[source], answered_ns)
+        if self._double is not None and self._double[0]:
+            self.origin = self._double[1]
+        else:
+            self.origin = self._lipm_origin
+        for item in self.gate.feedback(min(self._answered.values())):
             self._process(*item)
 
     def _reject(self, why: str) -> None:

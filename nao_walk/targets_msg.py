@@ -11,7 +11,8 @@ One point per cycle; ``header.stamp`` = stamp of the sensor cycle the targets an
 ``hip_pitch_lean`` rotation about y = extra torso pitch added after the IK through both
                    HipPitch joints (speed control, thesis 8.2) [rad]
 ``arm_swing``      translation.x / .y = LShoulderPitch / RShoulderPitch offsets [rad]
-``stiffness``      translation.x = requested joint stiffness 0..1
+``stiffness``      translation.x = requested joint stiffness 0..1; translation.y = 1 in double
+                   support (the CoM target is then the static ZMP: the estimator's filter prior)
 =================  ==========================================================================
 """
 from __future__ import annotations
@@ -42,6 +43,7 @@ class DecodedTargets:
     hip_pitch_lean: float
     arm_swing: tuple[float, float]
     stiffness: float
+    double_support: bool = False
 
 
 def _transform(xyz=(0.0, 0.0, 0.0), rot=None) -> Transform:
@@ -53,7 +55,8 @@ def _transform(xyz=(0.0, 0.0, 0.0), rot=None) -> Transform:
 
 
 def encode(stamp, support: str, com, com_velocity, swing_sole: np.ndarray, torso_rpy,
-           hip_pitch_lean: float, arm_swing, stiffness: float) -> MultiDOFJointTrajectory:
+           hip_pitch_lean: float, arm_swing, stiffness: float,
+           double_support: bool = False) -> MultiDOFJointTrajectory:
     msg = MultiDOFJointTrajectory()
     msg.header.stamp = stamp
     msg.header.frame_id = 'l_sole' if support == 'left' else 'r_sole'
@@ -65,7 +68,7 @@ def encode(stamp, support: str, com, com_velocity, swing_sole: np.ndarray, torso
         _transform(rot=tf.rpy_matrix(torso_rpy)),
         _transform(rot=tf.rot_y(hip_pitch_lean)[:3, :3]),
         _transform((arm_swing[0], arm_swing[1], 0.0)),
-        _transform((stiffness, 0.0, 0.0)),
+        _transform((stiffness, 1.0 if double_support else 0.0, 0.0)),
     ]
     vel = [Twist() for _ in NAMES]
     vel[0].linear.x, vel[0].linear.y = float(com_velocity[0]), float(com_velocity[1])
@@ -100,4 +103,5 @@ def decode(msg: MultiDOFJointTrajectory) -> DecodedTargets:
         swing_sole=swing, torso_rpy=tuple(float(v) for v in tf.rotation_to_rpy(rot(tr[2]))),
         hip_pitch_lean=math.atan2(lean[0, 2], lean[0, 0]),
         arm_swing=(tr[4].translation.x, tr[4].translation.y),
-        stiffness=min(max(tr[5].translation.x, 0.0), 1.0))
+        stiffness=min(max(tr[5].translation.x, 0.0), 1.0),
+        double_support=tr[5].translation.y > 0.5)

@@ -136,7 +136,7 @@ class WalkingEngineNode(Node):
         # targets first (the sensor->command path); the gait command is needed next cycle
         self.pub_targets.publish(encode(stamp, SIDE_NAME[tg.support], tg.com, tg.com_velocity,
                                         swing_matrix(tg), torso_rpy(tg), tg.torso_pitch,
-                                        tg.arm_swing, tg.stiffness))
+                                        tg.arm_swing, tg.stiffness, tg.double_support))
         command = Float64MultiArray()
         command.layout.dim = [MultiArrayDimension(label='gait_command', size=wt.GAIT_COMMAND_SIZE,
                                                   stride=wt.GAIT_COMMAND_SIZE)]
