@@ -259,6 +259,7 @@ def test_kinematics_killed_bridge_holds_and_others_respond(fresh_graph):
 def test_graph_walks_forward_at_0p2_mps(fresh_graph):
     """The node graph (not the in-process loop) follows /cmd_vel 0.2 m/s for 10 sim s."""
     g = fresh_graph
+    assert g.spin_until(lambda: g.torso_x, 10.0), 'no ground truth yet\n' + g.tails()
     t0 = g.now_ns()
     x0 = g.torso_x[-1][1]
     for _ in range(100):                      # a teleop streaming at 10 Hz
