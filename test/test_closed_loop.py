@@ -8,7 +8,8 @@ from nao_sim_bridge.sim_robot import SimRobot
 from nao_walk.closed_loop import RunLog, WalkController, run
 
 
-def _walk(duration_s, push=None, push_at_s=5.0, push_duration_s=0.1):
+def _walk(duration_s, push=None, push_at_s=5.0, push_duration_s=0.1, command=None):
+    """Walk from t = 1 s (in place, or ``command`` = (vx, vy, wz)) for ``duration_s``."""
     sim = SimRobot()
     assert sim.config.dead_time_s == pytest.approx(0.04)
     assert sim.config.noise_enabled
@@ -16,7 +17,10 @@ def _walk(duration_s, push=None, push_at_s=5.0, push_duration_s=0.1):
 
     def schedule(t, sim, ctl):
         if abs(t - 1.0) < 1e-6:
-            ctl.walker.request_start()
+            if command is None:
+                ctl.walker.request_start()
+            else:
+                ctl.walker.set_command(*command)
         if push is not None and abs(t - push_at_s) < 1e-6:
             sim.push(push, duration_s=push_duration_s)
         if sim.fallen:
@@ -89,19 +93,7 @@ def test_a_fall_is_detected_from_the_accelerometer_and_lowers_stiffness():
 
 
 def test_walks_forward_at_0p2_mps_for_20_s():
-    sim, ctl = SimRobot(), WalkController()
-
-    def schedule(t, sim, ctl):
-        if abs(t - 1.0) < 1e-6:
-            ctl.walker.set_command(0.2)
-        if sim.fallen:
-            raise StopIteration
-
-    log = RunLog()
-    try:
-        run(sim, ctl, 21.0, schedule, log)
-    except StopIteration:
-        pass
+    log = _walk(21.0, command=(0.2, 0.0, 0.0))
     assert not log.fallen
     t, torso = np.array(log.t), np.array(log.torso)
     distance = torso[-1, 0] - torso[t >= 1.0][0, 0]
@@ -110,20 +102,7 @@ def test_walks_forward_at_0p2_mps_for_20_s():
 
 
 def _command(vx, vy, wz, duration_s):
-    sim, ctl = SimRobot(), WalkController()
-
-    def schedule(t, sim, ctl):
-        if abs(t - 1.0) < 1e-6:
-            ctl.walker.set_command(vx, vy, wz)
-        if sim.fallen:
-            raise StopIteration
-
-    log = RunLog()
-    try:
-        run(sim, ctl, duration_s, schedule, log)
-    except StopIteration:
-        pass
-    return log
+    return _walk(duration_s, command=(vx, vy, wz))
 
 
 def test_turns_in_place_on_an_angular_command():
