@@ -42,3 +42,22 @@ def mj_model():
     """The package URDF compiled by MuJoCo (fixed base)."""
     from nao_walk.mujoco_spec import spec_from_urdf
     return spec_from_urdf().compile()
+
+
+@pytest.fixture(scope='session')
+def model(robot_model):
+    """The package URDF (``robot_model``) under the name the arm/leg tests use."""
+    return robot_model
+
+
+@pytest.fixture(scope='module')
+def ik(request, model):
+    """The solver under test, one per module: the module's ``IK_CLASS`` (ArmIk, LegIk) on the URDF."""
+    return request.module.IK_CLASS(model)
+
+
+@pytest.fixture(scope='module')
+def geometry(request, model):
+    """``{side: GEOMETRY_CLASS.from_model(model, side)}`` for the module's ``GEOMETRY_CLASS``
+    (ArmGeometry, LegGeometry), both sides."""
+    return {s: request.module.GEOMETRY_CLASS.from_model(model, s) for s in ('left', 'right')}

@@ -8,46 +8,12 @@ import math
 import numpy as np
 import pytest
 
-from nao_walk import transforms as tf
 from nao_walk.arm_circle import circle_angles, circle_position
-from nao_walk.arm_geometry import ARM_JOINTS, GRIPPER_FRAMES, WRIST_FRAMES
 from nao_walk.arm_ik import ArmIk
 
-SIDES = ('left', 'right')
-POINTS = ('hand', 'wrist', 'gripper')
+from arm_cases import POINTS, SIDES, limits, point_pose
 
-
-@pytest.fixture(scope='module')
-def model(robot_model):
-    return robot_model          # conftest: the package URDF, parsed once; `kin` comes from there
-
-
-@pytest.fixture(scope='module')
-def ik(model):
-    return ArmIk(model)
-
-
-def _limits(ik, side):
-    g = ik.geometry[side]
-    return np.array(g.lower), np.array(g.upper)
-
-
-def _q26(kin, side, angles):
-    q = np.zeros(26)
-    for name, value in zip(ARM_JOINTS[side], angles):
-        q[kin.joint_names.index(name)] = value
-    return q
-
-
-def _point_pose(kin, ik, side, angles, point):
-    """URDF FK (H1's Kinematics) of the wrist frame, moved along its x axis for 'hand';
-    the l_gripper/r_gripper frame for 'gripper'."""
-    if point == 'gripper':
-        return kin.frame(_q26(kin, side, angles), GRIPPER_FRAMES[side])
-    wrist = kin.frame(_q26(kin, side, angles), WRIST_FRAMES[side])
-    if point == 'hand':
-        wrist = wrist @ tf.translation([ik.geometry[side].hand_offset_x, 0.0, 0.0])
-    return wrist
+IK_CLASS = ArmIk                # conftest `ik` fixture
 
 
 def _with_zero_wrist_yaw(q4):
@@ -61,16 +27,16 @@ def test_every_circle_point_reaches_the_target(ik, kin, side, point):
     for the 'gripper' offset only where a solution exists (ElbowRoll ≠ 0, module docstring)."""
     g = ik.geometry[side]
     rng = np.random.default_rng(300 + 10 * SIDES.index(side) + POINTS.index(point))
-    lo, hi = _limits(ik, side)
+    lo, hi = limits(ik.geometry[side])
     t = np.linspace(-math.pi, math.pi, 60, endpoint=False)
     worst, n_checked = 0.0, 0
     for angles in rng.uniform(lo, hi, size=(40, 5)):
         angles[4] = 0.0
-        target = _point_pose(kin, ik, side, angles, point)[:3, 3]
+        target = point_pose(kin, ik, side, angles, point)[:3, 3]
         q4, _ = circle_angles(g, target - np.array(g.shoulder), g.offset(point), t)
         assert np.all(np.isfinite(q4))
         keep = np.abs(q4[:, 3]) > 1e-3 if point == 'gripper' else np.ones(len(t), dtype=bool)
-        got = np.array([_point_pose(kin, ik, side, q, point)[:3, 3]
+        got = np.array([point_pose(kin, ik, side, q, point)[:3, 3]
                         for q in _with_zero_wrist_yaw(q4[keep])])
         n_checked += int(keep.sum())
         worst = max(worst, float(np.abs(got - target).max()))
@@ -82,13 +48,13 @@ def test_every_circle_point_reaches_the_target(ik, kin, side, point):
 def test_circle_position_is_in_limits_and_exact(ik, kin, side):
     g = ik.geometry[side]
     rng = np.random.default_rng(320 + SIDES.index(side))
-    lo, hi = _limits(ik, side)
+    lo, hi = limits(ik.geometry[side])
     for angles in rng.uniform(lo, hi, size=(100, 5)):
-        target = _point_pose(kin, ik, side, angles, 'hand')[:3, 3]
+        target = point_pose(kin, ik, side, angles, 'hand')[:3, 3]
         q4, exact = circle_position(g, target - np.array(g.shoulder), g.offset('hand'), None)
         assert exact
         assert np.all(q4 >= lo[:4]) and np.all(q4 <= hi[:4])
-        got = _point_pose(kin, ik, side, list(q4) + [0.0], 'hand')[:3, 3]
+        got = point_pose(kin, ik, side, list(q4) + [0.0], 'hand')[:3, 3]
         assert np.linalg.norm(got - target) < 1e-9
 
 
@@ -101,9 +67,9 @@ def test_targets_outside_the_shell_are_not_exact(ik):
 
 def test_direction_is_followed_where_reachable(ik, kin):
     rng = np.random.default_rng(9)
-    lo, hi = _limits(ik, 'left')
+    lo, hi = limits(ik.geometry['left'])
     for _ in range(100):
-        target = _point_pose(kin, ik, 'left', rng.uniform(lo, hi), 'wrist')
+        target = point_pose(kin, ik, 'left', rng.uniform(lo, hi), 'wrist')
         res = ik.solve_arm(target[:3, 3], 'left', point='wrist', direction=3.0 * target[:3, 0])
         assert res.reachable and res.direction_error_rad < 1e-6
 
@@ -114,12 +80,12 @@ def test_elbow_offset_is_not_neglected(ik, kin):
     thesis.geometry = {s: dataclasses.replace(g, elbow_offset_y=0.0)
                        for s, g in ik.geometry.items()}
     rng = np.random.default_rng(10)
-    lo, hi = _limits(ik, 'left')
+    lo, hi = limits(ik.geometry['left'])
     errors = []
     for _ in range(100):
-        target = _point_pose(kin, ik, 'left', rng.uniform(lo, hi), 'hand')[:3, 3]
+        target = point_pose(kin, ik, 'left', rng.uniform(lo, hi), 'hand')[:3, 3]
         res = thesis.solve_arm(target, 'left', point='hand')
-        got = _point_pose(kin, ik, 'left', res.angles, 'hand')[:3, 3]
+        got = point_pose(kin, ik, 'left', res.angles, 'hand')[:3, 3]
         errors.append(float(np.linalg.norm(got - target)))
     # ignoring the 15 mm offset misplaces the hand by R_s·(0, e_y, 0), i.e. 15 mm (more where the
     # shorter thesis arm cannot reach the target); the exact treatment: < 1e-6 m (tests above)

@@ -8,23 +8,9 @@ from nao_walk import transforms as tf
 from nao_walk.arm_geometry import (ARM_JOINTS, GRIPPER_FRAMES, POINTS, WRIST_FRAMES, ArmGeometry,
                                    ArmIkError, check_point, check_side, rot)
 
-SIDES = ('left', 'right')
+from arm_cases import SIDES, limits, q26
 
-
-@pytest.fixture(scope='module')
-def geometry(robot_model):
-    return {s: ArmGeometry.from_model(robot_model, s) for s in SIDES}
-
-
-def _limits(g):
-    return np.array(g.lower), np.array(g.upper)
-
-
-def _q26(kin, side, angles):
-    q = np.zeros(26)
-    for name, value in zip(ARM_JOINTS[side], angles):
-        q[kin.joint_names.index(name)] = value
-    return q
+GEOMETRY_CLASS = ArmGeometry    # conftest `geometry` fixture
 
 
 @pytest.mark.parametrize('side', SIDES)
@@ -35,8 +21,8 @@ def test_geometry_comes_from_the_urdf(geometry, kin, side):
     assert g.lower_arm == pytest.approx(0.05595)
     # the 'hand' point is the l_gripper origin projected onto the WristYaw axis
     rng = np.random.default_rng(1)
-    lo, hi = _limits(g)
-    q = _q26(kin, side, rng.uniform(lo, hi))
+    lo, hi = limits(g)
+    q = q26(kin, side, rng.uniform(lo, hi))
     frames = kin.frames(q, [WRIST_FRAMES[side], GRIPPER_FRAMES[side]])
     hand = frames[WRIST_FRAMES[side]] @ tf.translation([g.hand_offset_x, 0.0, 0.0])
     assert np.linalg.norm(frames[GRIPPER_FRAMES[side]][:3, 3] - hand[:3, 3]) == pytest.approx(
@@ -52,10 +38,10 @@ def test_geometry_comes_from_the_urdf(geometry, kin, side):
 def test_forward_matches_the_urdf_fk_for_every_point(geometry, kin, side):
     g = geometry[side]
     rng = np.random.default_rng(2 if side == 'left' else 3)
-    lo, hi = _limits(g)
+    lo, hi = limits(g)
     worst = 0.0
     for angles in rng.uniform(lo - 0.3 * (hi - lo), hi + 0.3 * (hi - lo), size=(100, 5)):
-        frames = kin.frames(_q26(kin, side, angles), [WRIST_FRAMES[side], GRIPPER_FRAMES[side]])
+        frames = kin.frames(q26(kin, side, angles), [WRIST_FRAMES[side], GRIPPER_FRAMES[side]])
         wrist = frames[WRIST_FRAMES[side]]
         want = {'wrist': wrist,
                 'hand': wrist @ tf.translation([g.hand_offset_x, 0.0, 0.0]),
@@ -69,7 +55,7 @@ def test_forward_matches_the_urdf_fk_for_every_point(geometry, kin, side):
 def test_forward_batch_agrees_with_forward(geometry, side):
     g = geometry[side]
     rng = np.random.default_rng(4 if side == 'left' else 5)
-    q = rng.uniform(*_limits(g), size=(40, 5))
+    q = rng.uniform(*limits(g), size=(40, 5))
     for point in POINTS:
         rf, p = g.forward_batch(q if point == 'gripper' else q[:, :4], point)
         for i in range(len(q)):

@@ -9,57 +9,25 @@ import pytest
 
 from nao_walk import arm_circle, arm_geometry, arm_ik
 from nao_walk import transforms as tf
-from nao_walk.arm_ik import ARM_JOINTS, GRIPPER_FRAMES, WRIST_FRAMES, ArmIk, ArmIkError
+from nao_walk.arm_ik import ArmIk, ArmIkError
 
-SIDES = ('left', 'right')
-POINTS = ('hand', 'wrist', 'gripper')
+from arm_cases import POINTS, SIDES, limits, point_pose
 
-
-@pytest.fixture(scope='module')
-def model(robot_model):
-    return robot_model          # conftest: the package URDF, parsed once; `kin` comes from there
-
-
-@pytest.fixture(scope='module')
-def ik(model):
-    return ArmIk(model)
-
-
-def _limits(ik, side):
-    g = ik.geometry[side]
-    return np.array(g.lower), np.array(g.upper)
-
-
-def _q26(kin, side, angles):
-    q = np.zeros(26)
-    for name, value in zip(ARM_JOINTS[side], angles):
-        q[kin.joint_names.index(name)] = value
-    return q
-
-
-def _point_pose(kin, ik, side, angles, point):
-    """URDF FK (H1's Kinematics) of the wrist frame, moved along its x axis for 'hand';
-    the l_gripper/r_gripper frame for 'gripper'."""
-    if point == 'gripper':
-        return kin.frame(_q26(kin, side, angles), GRIPPER_FRAMES[side])
-    wrist = kin.frame(_q26(kin, side, angles), WRIST_FRAMES[side])
-    if point == 'hand':
-        wrist = wrist @ tf.translation([ik.geometry[side].hand_offset_x, 0.0, 0.0])
-    return wrist
+IK_CLASS = ArmIk                # conftest `ik` fixture
 
 
 @pytest.mark.parametrize('side', SIDES)
 @pytest.mark.parametrize('point', POINTS)
 def test_reachable_positions_are_reproduced(ik, kin, side, point):
     rng = np.random.default_rng(100 + 10 * SIDES.index(side) + POINTS.index(point))
-    lo, hi = _limits(ik, side)
+    lo, hi = limits(ik.geometry[side])
     worst = 0.0
     for _ in range(200):
-        target = _point_pose(kin, ik, side, rng.uniform(lo, hi), point)[:3, 3]
+        target = point_pose(kin, ik, side, rng.uniform(lo, hi), point)[:3, 3]
         res = ik.solve_arm(target, side, point=point)
         assert res.reachable
         assert np.all(res.angles >= lo) and np.all(res.angles <= hi)
-        got = _point_pose(kin, ik, side, res.angles, point)[:3, 3]
+        got = point_pose(kin, ik, side, res.angles, point)[:3, 3]
         worst = max(worst, float(np.linalg.norm(got - target)))
     assert worst < 1e-6, worst
 
@@ -70,13 +38,13 @@ def test_reachable_poses_with_orientation_are_reproduced(ik, kin, side, point):
     """Position + wrist rotation from an in-limit configuration: the elbow circle point closest to
     the requested pointing direction is the original one, WristYaw restores the twist."""
     rng = np.random.default_rng(7 if side == 'left' else 8)
-    lo, hi = _limits(ik, side)
+    lo, hi = limits(ik.geometry[side])
     worst_p = worst_r = 0.0
     for _ in range(200):
-        target = _point_pose(kin, ik, side, rng.uniform(lo, hi), point)
+        target = point_pose(kin, ik, side, rng.uniform(lo, hi), point)
         res = ik.solve_arm(target[:3, 3], side, point=point, rotation=target[:3, :3])
         assert res.reachable
-        got = _point_pose(kin, ik, side, res.angles, point)
+        got = point_pose(kin, ik, side, res.angles, point)
         worst_p = max(worst_p, float(np.linalg.norm(got[:3, 3] - target[:3, 3])))
         worst_r = max(worst_r, tf.rotation_angle_between(got[:3, :3], target[:3, :3]))
         assert res.rotation_error_rad == pytest.approx(
@@ -89,22 +57,22 @@ def test_unreachable_orientation_keeps_the_position(ik, kin):
     remaining rotation error is reported; the pointing error is never worse than the elbow-down
     default's."""
     rng = np.random.default_rng(12)
-    lo, hi = _limits(ik, 'right')
+    lo, hi = limits(ik.geometry['right'])
     for _ in range(100):
-        target = _point_pose(kin, ik, 'right', rng.uniform(lo, hi), 'hand')[:3, 3]
+        target = point_pose(kin, ik, 'right', rng.uniform(lo, hi), 'hand')[:3, 3]
         rot = tf.axis_angle_matrix(rng.normal(size=3), rng.uniform(0.0, np.pi))
         res = ik.solve_arm(target, 'right', rotation=rot)
         default = ik.solve_arm(target, 'right')
         assert res.reachable
         assert np.all(res.angles >= lo) and np.all(res.angles <= hi)
-        got = _point_pose(kin, ik, 'right', res.angles, 'hand')
+        got = point_pose(kin, ik, 'right', res.angles, 'hand')
         assert np.linalg.norm(got[:3, 3] - target) < 1e-6
         assert res.rotation_error_rad == pytest.approx(
             tf.rotation_angle_between(got[:3, :3], rot), abs=1e-9)
         pointing = float(np.arccos(np.clip(got[:3, 0] @ rot[:, 0], -1.0, 1.0)))
         assert res.direction_error_rad == pytest.approx(pointing, abs=1e-6)
         default_pointing = float(np.arccos(np.clip(
-            _point_pose(kin, ik, 'right', default.angles, 'hand')[:3, 0] @ rot[:, 0], -1.0, 1.0)))
+            point_pose(kin, ik, 'right', default.angles, 'hand')[:3, 0] @ rot[:, 0], -1.0, 1.0)))
         assert pointing <= default_pointing + 1e-9
 
 

@@ -5,52 +5,18 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from nao_walk import transforms as tf
-from nao_walk.arm_geometry import ARM_JOINTS, GRIPPER_FRAMES, WRIST_FRAMES
 from nao_walk.arm_ik import ArmIk
 from nao_walk.arm_nearest import lm_position, nearest
 
-SIDES = ('left', 'right')
-POINTS = ('hand', 'wrist', 'gripper')
+from arm_cases import POINTS, SIDES, limits, point_pose
+
+IK_CLASS = ArmIk                # conftest `ik` fixture
 N_SAMPLES = 1000
-
-
-@pytest.fixture(scope='module')
-def model(robot_model):
-    return robot_model          # conftest: the package URDF, parsed once; `kin` comes from there
-
-
-@pytest.fixture(scope='module')
-def ik(model):
-    return ArmIk(model)
-
-
-def _limits(ik, side):
-    g = ik.geometry[side]
-    return np.array(g.lower), np.array(g.upper)
-
-
-def _q26(kin, side, angles):
-    q = np.zeros(26)
-    for name, value in zip(ARM_JOINTS[side], angles):
-        q[kin.joint_names.index(name)] = value
-    return q
-
-
-def _point_pose(kin, ik, side, angles, point):
-    """URDF FK (H1's Kinematics) of the wrist frame, moved along its x axis for 'hand';
-    the l_gripper/r_gripper frame for 'gripper'."""
-    if point == 'gripper':
-        return kin.frame(_q26(kin, side, angles), GRIPPER_FRAMES[side])
-    wrist = kin.frame(_q26(kin, side, angles), WRIST_FRAMES[side])
-    if point == 'hand':
-        wrist = wrist @ tf.translation([ik.geometry[side].hand_offset_x, 0.0, 0.0])
-    return wrist
 
 
 def _unreachable_targets(ik, side, point, rng, n):
     g = ik.geometry[side]
-    lo, hi = _limits(ik, side)
+    lo, hi = limits(ik.geometry[side])
     shoulder = np.array(g.shoulder)
     out = []
     for i in range(n):
@@ -71,15 +37,15 @@ def _unreachable_targets(ik, side, point, rng, n):
 @pytest.mark.parametrize('point', POINTS)
 def test_unreachable_targets_give_the_closest_position(ik, kin, side, point):
     rng = np.random.default_rng(200 + 10 * SIDES.index(side) + POINTS.index(point))
-    lo, hi = _limits(ik, side)
-    samples = np.array([_point_pose(kin, ik, side, a, point)[:3, 3]
+    lo, hi = limits(ik.geometry[side])
+    samples = np.array([point_pose(kin, ik, side, a, point)[:3, 3]
                         for a in rng.uniform(lo, hi, size=(N_SAMPLES, 5))])
     flagged = 0
     for target in _unreachable_targets(ik, side, point, rng, 18):
         res = ik.solve_arm(target, side, point=point)
         assert np.all(np.isfinite(res.angles))
         assert np.all(res.angles >= lo) and np.all(res.angles <= hi)
-        got = _point_pose(kin, ik, side, res.angles, point)[:3, 3]
+        got = point_pose(kin, ik, side, res.angles, point)[:3, 3]
         dist = float(np.linalg.norm(got - target))
         assert res.position_error_m == pytest.approx(dist, abs=1e-12)
         best = float(np.linalg.norm(samples - target, axis=1).min())
@@ -95,17 +61,17 @@ def test_lm_stays_in_the_box_and_never_increases_the_distance(ik, kin, point):
     g = ik.geometry['left']
     rng = np.random.default_rng(230 + POINTS.index(point))
     n = 5 if point == 'gripper' else 4
-    lo, hi = _limits(ik, 'left')
+    lo, hi = limits(ik.geometry['left'])
     lo, hi = lo[:n], hi[:n]
     for target in _unreachable_targets(ik, 'left', point, rng, 9):
         seed = rng.uniform(lo - 0.3, hi + 0.3)
         q, cost = lm_position(g, seed, target, point, lo, hi)
         assert q.shape == (n,) and np.all(q >= lo) and np.all(q <= hi)
         full = np.concatenate([q, np.zeros(5 - n)])
-        got = _point_pose(kin, ik, 'left', full, point)[:3, 3]
+        got = point_pose(kin, ik, 'left', full, point)[:3, 3]
         assert cost == pytest.approx(float(np.sum((got - target) ** 2)), rel=1e-9, abs=1e-18)
         start = np.concatenate([np.clip(seed, lo, hi), np.zeros(5 - n)])
-        before = _point_pose(kin, ik, 'left', start, point)[:3, 3]
+        before = point_pose(kin, ik, 'left', start, point)[:3, 3]
         assert cost <= float(np.sum((before - target) ** 2)) * (1.0 + 1e-12)
 
 
@@ -114,13 +80,13 @@ def test_nearest_is_no_worse_than_its_seed(ik, kin, point):
     g = ik.geometry['right']
     rng = np.random.default_rng(240 + POINTS.index(point))
     n = 5 if point == 'gripper' else 4
-    lo, hi = _limits(ik, 'right')
+    lo, hi = limits(ik.geometry['right'])
     for target in _unreachable_targets(ik, 'right', point, rng, 6):
         seed = rng.uniform(lo, hi)
         q = nearest(g, target, point, seed)
         assert q.shape == (n,) and np.all(q >= lo[:n]) and np.all(q <= hi[:n])
         full = np.concatenate([q, np.zeros(5 - n)])
         start = np.concatenate([seed[:n], np.zeros(5 - n)])
-        dist = np.linalg.norm(_point_pose(kin, ik, 'right', full, point)[:3, 3] - target)
-        seed_dist = np.linalg.norm(_point_pose(kin, ik, 'right', start, point)[:3, 3] - target)
+        dist = np.linalg.norm(point_pose(kin, ik, 'right', full, point)[:3, 3] - target)
+        seed_dist = np.linalg.norm(point_pose(kin, ik, 'right', start, point)[:3, 3] - target)
         assert dist <= seed_dist + 1e-12

@@ -7,32 +7,18 @@ import numpy as np
 import pytest
 
 from nao_walk.leg_closed_form import hip_orth, knee_angle, solve5, solve5_all, solve6, wrap
-from nao_walk.leg_geometry import LEG_JOINTS, SOLE_FRAMES, LegGeometry
+from nao_walk.leg_geometry import LegGeometry
 
-SIDES = ('left', 'right')
+from leg_cases import SIDES, sole
+
+GEOMETRY_CLASS = LegGeometry    # conftest `geometry` fixture
 N_TARGETS = 300
-
-
-@pytest.fixture(scope='module')
-def geometry(robot_model):
-    return {s: LegGeometry.from_model(robot_model, s) for s in SIDES}
-
-
-def _q26(kin, side, angles):
-    q = np.zeros(26)
-    for name, value in zip(LEG_JOINTS[side], angles):
-        q[kin.joint_names.index(name)] = value
-    return q
 
 
 def _target(kin, side, angles):
     """Sole pose by the URDF FK as (R 9-tuple, p) — the closed form's input."""
-    t = kin.frame(_q26(kin, side, angles), SOLE_FRAMES[side])
+    t = sole(kin, side, angles)
     return tuple(t[:3, :3].ravel().tolist()), tuple(t[:3, 3].tolist()), t
-
-
-def _achieved(kin, side, angles):
-    return kin.frame(_q26(kin, side, angles), SOLE_FRAMES[side])
 
 
 @pytest.mark.parametrize('side', SIDES)
@@ -48,7 +34,7 @@ def test_every_6dof_branch_reproduces_the_pose(geometry, kin, side):
             sol = solve6(g, rot_o, q, ks, rb)
             assert all(math.isfinite(v) for v in sol)
             assert math.copysign(1.0, sol[3]) == ks or sol[3] == 0.0
-            got = _achieved(kin, side, sol)
+            got = sole(kin, side, sol)
             worst = max(worst, float(np.abs(got - t).max()))
     assert worst < 1e-9, worst
 
@@ -68,7 +54,7 @@ def test_every_5dof_branch_matches_position_and_normal(geometry, kin, side):
         assert len(sols) == 8 and sols[0] == solve5(g, rot_o, q, hyp, 1.0, 1.0, 1.0)
         for sol in sols:
             assert sol[0] == hyp
-            got = _achieved(kin, side, sol)
+            got = sole(kin, side, sol)
             worst = max(worst, float(np.abs(got[:3, 3] - t[:3, 3]).max()),
                         float(np.abs(got[:3, 2] - t[:3, 2]).max()))
     assert worst < 1e-9, worst

@@ -7,27 +7,12 @@ import numpy as np
 import pytest
 
 from nao_walk import transforms as tf
-from nao_walk.leg_geometry import (LEG_JOINTS, SOLE_FRAMES, LegGeometry, LegIkError,
-                                   check_side, clamp, is_rotation, rotation_angle, violation)
+from nao_walk.leg_geometry import (LEG_JOINTS, LegGeometry, LegIkError, check_side, clamp,
+                                   is_rotation, rotation_angle, violation)
 
-SIDES = ('left', 'right')
+from leg_cases import SIDES, sole
 
-
-@pytest.fixture(scope='module')
-def model(robot_model):
-    return robot_model          # conftest: the package URDF, parsed once; `kin` comes from there
-
-
-@pytest.fixture(scope='module')
-def geometry(model):
-    return {s: LegGeometry.from_model(model, s) for s in SIDES}
-
-
-def _q26(kin, side, angles):
-    q = np.zeros(26)
-    for name, value in zip(LEG_JOINTS[side], angles):
-        q[kin.joint_names.index(name)] = value
-    return q
+GEOMETRY_CLASS = LegGeometry    # conftest `geometry` fixture
 
 
 def _wide_angles(g, rng, n):
@@ -64,7 +49,7 @@ def test_forward_matches_the_urdf_fk(geometry, kin, side):
     g = geometry[side]
     rng = np.random.default_rng(3 if side == 'left' else 4)
     for angles in _wide_angles(g, rng, 200):
-        want = kin.frame(_q26(kin, side, angles), SOLE_FRAMES[side])
+        want = sole(kin, side, angles)
         got = g.forward(angles)
         assert np.abs(got - want).max() < 1e-12
 

@@ -10,57 +10,25 @@ import numpy as np
 import pytest
 
 from nao_walk import leg_geometry, leg_ik, leg_nearest
-from nao_walk import transforms as tf
-from nao_walk.leg_ik import LEG_JOINTS, SOLE_FRAMES, LegIk, LegIkError
+from nao_walk.leg_ik import LEG_JOINTS, LegIk, LegIkError
 
-SIDES = ('left', 'right')
+from leg_cases import SIDES, limits, pose_error, sole
+
+IK_CLASS = LegIk                # conftest `ik` fixture
 N_ROUND_TRIP = 1000
-
-
-@pytest.fixture(scope='module')
-def model(robot_model):
-    return robot_model          # conftest: the package URDF, parsed once; `kin` comes from there
-
-
-@pytest.fixture(scope='module')
-def ik(model):
-    return LegIk(model)
-
-
-def _limits(model, side):
-    names = LEG_JOINTS[side]
-    return (np.array([model.joints[n].lower for n in names]),
-            np.array([model.joints[n].upper for n in names]))
-
-
-def _q26(kin, side, angles, base=None):
-    q = np.zeros(26) if base is None else base.copy()
-    for name, value in zip(LEG_JOINTS[side], angles):
-        q[kin.joint_names.index(name)] = value
-    return q
-
-
-def _sole(kin, side, angles):
-    """Sole pose by the URDF FK (H1's Kinematics), not by the IK module's own FK."""
-    return kin.frame(_q26(kin, side, angles), SOLE_FRAMES[side])
-
-
-def _pose_error(a, b):
-    return (float(np.linalg.norm(a[:3, 3] - b[:3, 3])),
-            tf.rotation_angle_between(a[:3, :3], b[:3, :3]))
 
 
 @pytest.mark.parametrize('side', SIDES)
 def test_round_trip_random_in_limit_angles(ik, kin, model, side):
     rng = np.random.default_rng(11 if side == 'left' else 12)
-    lo, hi = _limits(model, side)
+    lo, hi = limits(model, side)
     worst_p = worst_r = 0.0
     for _ in range(N_ROUND_TRIP):
-        target = _sole(kin, side, rng.uniform(lo, hi))
+        target = sole(kin, side, rng.uniform(lo, hi))
         res = ik.solve_leg(target, side)
         assert res.reachable
         assert np.all(res.angles >= lo) and np.all(res.angles <= hi)
-        dp, dr = _pose_error(_sole(kin, side, res.angles), target)
+        dp, dr = pose_error(sole(kin, side, res.angles), target)
         worst_p, worst_r = max(worst_p, dp), max(worst_r, dr)
     assert worst_p < 1e-6 and worst_r < 1e-6, (worst_p, worst_r)
 
@@ -81,7 +49,7 @@ def test_coupled_solve_reproduces_both_soles_with_shared_hyp(ik, kin, model, sup
         q2 = kin.with_mimic(kin.vector(res.as_mapping()))
         got = kin.frames(q2, ['l_sole', 'r_sole'])
         for frame in ('l_sole', 'r_sole'):
-            dp, dr = _pose_error(got[frame], frames[frame])
+            dp, dr = pose_error(got[frame], frames[frame])
             worst = max(worst, dp, dr)
     assert worst < 1e-6, worst
 
@@ -91,16 +59,16 @@ def test_fixed_hyp_matches_position_and_sole_normal_exactly(ik, kin, model, side
     """Independent HipYawPitch per leg: the 5-DoF solve keeps position and sole normal; only a
     rotation about the sole normal remains."""
     rng = np.random.default_rng(31 if side == 'left' else 32)
-    lo, hi = _limits(model, side)
+    lo, hi = limits(model, side)
     worst = 0.0
     n_ok = 0
     for _ in range(300):
         angles = rng.uniform(lo, hi)
-        target = _sole(kin, side, angles)
+        target = sole(kin, side, angles)
         hyp = float(np.clip(angles[0] + rng.uniform(-0.1, 0.1), lo[0], hi[0]))
         res = ik.solve_leg_with_fixed_hyp(target, side, hyp)
         assert res.angles[0] == hyp
-        got = _sole(kin, side, res.angles)
+        got = sole(kin, side, res.angles)
         if not res.reachable:
             continue
         n_ok += 1
@@ -115,8 +83,8 @@ def test_fixed_hyp_matches_position_and_sole_normal_exactly(ik, kin, model, side
 
 
 def test_out_of_range_hyp_is_clamped(ik, kin, model):
-    lo, hi = _limits(model, 'right')
-    target = _sole(kin, 'right', np.array([0.0, 0.0, -0.4, 0.8, -0.4, 0.0]))
+    lo, hi = limits(model, 'right')
+    target = sole(kin, 'right', np.array([0.0, 0.0, -0.4, 0.8, -0.4, 0.0]))
     res = ik.solve_leg_with_fixed_hyp(target, 'right', 5.0)
     assert res.angles[0] == hi[0]
 
@@ -154,11 +122,11 @@ def test_coupled_solve_with_independent_hyp_targets(ik, kin, model, support):
     other = 'right' if support == 'left' else 'left'
     n_exact = 0
     for _ in range(200):
-        angles = {s: rng.uniform(*_limits(model, s)) for s in SIDES}
-        poses = {s: _sole(kin, s, angles[s]) for s in SIDES}
+        angles = {s: rng.uniform(*limits(model, s)) for s in SIDES}
+        poses = {s: sole(kin, s, angles[s]) for s in SIDES}
         res = ik.solve_legs(poses['left'], poses['right'], support=support)
-        got = {s: _sole(kin, s, getattr(res, s).angles) for s in SIDES}
-        dp, dr = _pose_error(got[support], poses[support])
+        got = {s: sole(kin, s, getattr(res, s).angles) for s in SIDES}
+        dp, dr = pose_error(got[support], poses[support])
         assert dp < 1e-6 and dr < 1e-6
         sec = getattr(res, other)
         assert sec.angles[0] == getattr(res, support).angles[0]
@@ -168,7 +136,7 @@ def test_coupled_solve_with_independent_hyp_targets(ik, kin, model, support):
             dn = math.acos(min(1.0, float(got[other][:3, 2] @ poses[other][:3, 2])))
             assert dp < 1e-6 and dn < 1e-6
             assert sec.rotation_error_rad == pytest.approx(
-                _pose_error(got[other], poses[other])[1], abs=1e-9)
+                pose_error(got[other], poses[other])[1], abs=1e-9)
     assert n_exact > 100
 
 

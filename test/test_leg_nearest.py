@@ -6,53 +6,22 @@ import numpy as np
 import pytest
 
 from nao_walk import transforms as tf
-from nao_walk.leg_geometry import LEG_JOINTS, SOLE_FRAMES, LegGeometry
+from nao_walk.leg_geometry import LegGeometry
 from nao_walk.leg_ik import LegIk
 from nao_walk import leg_nearest as ln
 
-SIDES = ('left', 'right')
+from leg_cases import SIDES, limits, pose_error, sole
+
+IK_CLASS = LegIk                # conftest `ik` fixture
 N_SAMPLES = 1000
 
 
-@pytest.fixture(scope='module')
-def model(robot_model):
-    return robot_model          # conftest: the package URDF, parsed once; `kin` comes from there
-
-
-@pytest.fixture(scope='module')
-def ik(model):
-    return LegIk(model)
-
-
-def _limits(model, side):
-    names = LEG_JOINTS[side]
-    return (np.array([model.joints[n].lower for n in names]),
-            np.array([model.joints[n].upper for n in names]))
-
-
-def _q26(kin, side, angles):
-    q = np.zeros(26)
-    for name, value in zip(LEG_JOINTS[side], angles):
-        q[kin.joint_names.index(name)] = value
-    return q
-
-
-def _sole(kin, side, angles):
-    """Sole pose by the URDF FK (H1's Kinematics), not by the IK module's own FK."""
-    return kin.frame(_q26(kin, side, angles), SOLE_FRAMES[side])
-
-
-def _pose_error(a, b):
-    return (float(np.linalg.norm(a[:3, 3] - b[:3, 3])),
-            tf.rotation_angle_between(a[:3, :3], b[:3, :3]))
-
-
 def _sample_poses(kin, model, side, n, rng, hyp=None):
-    lo, hi = _limits(model, side)
+    lo, hi = limits(model, side)
     angles = rng.uniform(lo, hi, size=(n, 6))
     if hyp is not None:
         angles[:, 0] = hyp
-    poses = np.array([_sole(kin, side, a) for a in angles])
+    poses = np.array([sole(kin, side, a) for a in angles])
     return poses
 
 
@@ -68,21 +37,21 @@ def _costs(poses, target, rho, normal_only):
 
 
 def _unreachable_targets(kin, model, side, rng, n):
-    lo, hi = _limits(model, side)
+    lo, hi = limits(model, side)
     out = []
     for i in range(n):
         kind = i % 3
         if kind == 0:       # beyond the joint limits
             span = hi - lo
             a = rng.uniform(lo - 0.4 * span, hi + 0.4 * span)
-            out.append(_sole(kin, side, a))
+            out.append(sole(kin, side, a))
         elif kind == 1:     # too far away
-            t = _sole(kin, side, rng.uniform(lo, hi))
+            t = sole(kin, side, rng.uniform(lo, hi))
             d = rng.normal(size=3)
             t[:3, 3] += d / np.linalg.norm(d) * rng.uniform(0.1, 0.3)
             out.append(t)
         else:               # impossible orientation
-            t = _sole(kin, side, rng.uniform(lo, hi))
+            t = sole(kin, side, rng.uniform(lo, hi))
             t[:3, :3] = t[:3, :3] @ tf.axis_angle_matrix(rng.normal(size=3), rng.uniform(1.0, 2.5))
             out.append(t)
     return out
@@ -95,15 +64,15 @@ def _split(pose):
 @pytest.mark.parametrize('side', SIDES)
 def test_unreachable_targets_give_the_closest_pose(ik, kin, model, side):
     rng = np.random.default_rng(41 if side == 'left' else 42)
-    lo, hi = _limits(model, side)
+    lo, hi = limits(model, side)
     samples = _sample_poses(kin, model, side, N_SAMPLES, rng)
     n_flagged = 0
     for target in _unreachable_targets(kin, model, side, rng, 45):
         res = ik.solve_leg(target, side)
         assert np.all(np.isfinite(res.angles))
         assert np.all(res.angles >= lo) and np.all(res.angles <= hi)
-        got = _sole(kin, side, res.angles)
-        dp, dr = _pose_error(got, target)
+        got = sole(kin, side, res.angles)
+        dp, dr = pose_error(got, target)
         assert res.position_error_m == pytest.approx(dp, abs=1e-12)
         assert res.rotation_error_rad == pytest.approx(dr, abs=1e-9)
         cost = _costs(got[None], target, ik.rotation_weight_m, False)[0]
@@ -119,13 +88,13 @@ def test_unreachable_targets_give_the_closest_pose(ik, kin, model, side):
 @pytest.mark.parametrize('side', SIDES)
 def test_unreachable_with_fixed_hyp_is_closest(ik, kin, model, side):
     rng = np.random.default_rng(51 if side == 'left' else 52)
-    lo, hi = _limits(model, side)
+    lo, hi = limits(model, side)
     hyp = -0.3
     samples = _sample_poses(kin, model, side, N_SAMPLES, rng, hyp=hyp)
     for target in _unreachable_targets(kin, model, side, rng, 30):
         res = ik.solve_leg_with_fixed_hyp(target, side, hyp)
         assert np.all(res.angles >= lo) and np.all(res.angles <= hi) and res.angles[0] == hyp
-        got = _sole(kin, side, res.angles)
+        got = sole(kin, side, res.angles)
         cost = _costs(got[None], target, ik.rotation_weight_m, True)[0]
         assert cost <= _costs(samples, target, ik.rotation_weight_m, True).min() + 1e-9
 
@@ -135,7 +104,7 @@ def test_fast_unreachable_modes_stay_in_limits(model, kin, mode):
     fast = LegIk(model, unreachable=mode)
     best = LegIk(model)
     rng = np.random.default_rng(71)
-    lo, hi = _limits(model, 'left')
+    lo, hi = limits(model, 'left')
     for target in _unreachable_targets(kin, model, 'left', rng, 15):
         res = fast.solve_leg(target, 'left')
         assert np.all(res.angles >= lo) and np.all(res.angles <= hi)
@@ -150,7 +119,7 @@ def test_residual_norm_is_the_cost_and_its_jacobian_is_exact(model, kin, fixed_h
     """|r|² equals cost(pose_errors) and J matches central differences of r."""
     g = LegGeometry.from_model(model, 'right')
     rng = np.random.default_rng(91 + fixed_hyp)
-    lo, hi = _limits(model, 'right')
+    lo, hi = limits(model, 'right')
     rho = 0.1
     for target in _unreachable_targets(kin, model, 'right', rng, 12):
         rot_t, pos_t = _split(target)

@@ -10,26 +10,7 @@ import yaml
 from nao_walk import scenario_launch as launch
 from nao_walk.scenario_spec import parse_scenario
 
-GOOD = """
-name: t1
-description: a test
-duration_s: 20
-sim: {noise_enabled: false, dead_time_s: 0, noise_seed: 3, floor_friction: [1, 0.005, 0.0001]}
-params: {walking_engine: {step_duration_s: 0.5}}
-survive_window_s: 2.5
-goal_pose: {x_m: 3.0, y_m: 0.5}
-timeline:
-  - {t_s: 12, push: {force_N: 30, duration_s: 0.1, direction: lateral_left}}
-  - {t_s: 2, cmd_vel: {vx_mps: 0.2}}
-  - {t_s: 8, cmd_vel: {vx_mps: 0.3, wz_radps: 0.1}}
-  - {t_s: 18, stop: true}
-"""
-
-
-def good(**changes) -> dict:
-    data = yaml.safe_load(GOOD)
-    data.update(changes)
-    return data
+from scenario_cases import good
 
 
 def test_default_node_table():
