@@ -42,6 +42,7 @@ from nao_sim_bridge.sim_model import FSR_NAMES, ServoBank, SimModel, build
 
 Array = NDArray[np.float64]
 N_JOINTS = len(JOINT_NAMES)
+STAMP_RESOLUTION_S = 1e-9   # ROS stamps are integer nanoseconds
 
 
 @dataclass(frozen=True)
@@ -161,6 +162,11 @@ class SimRobot:
         """JointTrajectory-style command into the DCM engine (``values[k][j]`` for ``names[j]``
         at ``t_stamp + times_from_start[k]`` [s], default stamp = now, default ClearAfter)."""
         t0 = self.time_s if t_stamp is None else t_stamp
+        if abs(t0 - self.time_s) <= STAMP_RESOLUTION_S:
+            # a stamp is integer nanoseconds: the stamp of this cycle converted back to seconds
+            # can land a rounding error after the engine time, which would delay an answer
+            # "at now" by a whole cycle (27 % of the lockstep answers did, 2026-12-13)
+            t0 = self.time_s
         res = self.engine.command_trajectory(names, times_from_start, values, t0, mode, channel)
         if res.accepted:
             self._touch()

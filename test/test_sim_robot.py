@@ -257,3 +257,19 @@ def test_one_ms_physics_also_stands():
     gt = robot.ground_truth()
     assert not gt.fallen and gt.com[2] == pytest.approx(0.26, abs=0.005)
     assert frame.fsr.sum() == pytest.approx(weight, rel=0.01)
+
+
+def test_command_stamped_with_the_cycle_stamp_acts_now():
+    # the lockstep answer carries the cycle's stamp in integer ns; converted back to seconds it
+    # may land a rounding error after the engine time and must still act in this cycle
+    robot = SimRobot()
+    head = JOINT_NAMES.index('HeadYaw')
+    late = 0
+    for i in range(300):
+        q = robot.engine.current()[0].copy()
+        q[head] = 0.001 * (i % 7)
+        stamp_ns = int(round(robot.time_s * 1e9))
+        robot.command_trajectory(JOINT_NAMES, [0.0], [q], stamp_ns * 1e-9)
+        late += abs(robot.engine.current()[0][head] - q[head]) > 1e-12
+        robot.step()
+    assert late == 0
