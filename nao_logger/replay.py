@@ -93,7 +93,10 @@ def replay(path, *, rate: float = 1.0, topics: Sequence[str] | None = None, loop
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
     from rosgraph_msgs.msg import Clock
 
+    from rclpy.impl.implementation_singleton import rclpy_implementation
+
     from nao_logger.logger_node import message_class
+    RCLError = rclpy_implementation.RCLError
 
     info, items = bag_items(path, topics, skip_clock=clock_hz > 0)
     own = node is None
@@ -117,13 +120,18 @@ def replay(path, *, rate: float = 1.0, topics: Sequence[str] | None = None, loop
             for topic, t_ns, data in paced(items(), rate, clock_hz=clock_hz):
                 if not node.context.ok():      # SIGINT/SIGTERM shut the context down: stop quietly
                     return count
-                if data is None:
-                    msg = Clock()
-                    msg.clock.sec, msg.clock.nanosec = divmod(t_ns, 1_000_000_000)
-                    clock_pub.publish(msg)
-                else:
-                    pubs[topic].publish(data)
-                    count += 1
+                try:
+                    if data is None:
+                        msg = Clock()
+                        msg.clock.sec, msg.clock.nanosec = divmod(t_ns, 1_000_000_000)
+                        clock_pub.publish(msg)
+                    else:
+                        pubs[topic].publish(data)
+                        count += 1
+                except RCLError:
+                    if node.context.ok():
+                        raise
+                    return count               # the signal came between the check and publish
             loops += 1
             if not loop or (max_loops is not None and loops >= max_loops) or not node.context.ok():
                 break
