@@ -137,7 +137,9 @@ def test_sigkill_loses_at_most_the_last_second(ros):
     proc = launch(f'output_dir:={out}', 'segment_duration_s:=0.5', 'discovery_period_s:=0.1', "topics:=['/count']")
     pub = node.create_publisher(Float64, '/count', QOS)
     _wait_subscribed(ex, [pub])
-    for _ in range(30):                 # warm-up (negative values): DDS matching complete before counting
+    # warm-up (negative values): DDS matching complete before counting. 0.3 s was not always
+    # enough on a 2-core CI machine (counts 0-2 missing once, 2026-12-13): 1 s
+    for _ in range(100):
         pub.publish(Float64(data=-1.0))
         time.sleep(0.01)
     sent = []
