@@ -278,12 +278,18 @@ class LoggerNode(Node):
 
 
 def main(args=None) -> None:
+    from rclpy.impl.implementation_singleton import rclpy_implementation
+    RCLError = rclpy_implementation.RCLError
     rclpy.init(args=args)
     node = LoggerNode()
     try:
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RCLError:
+        # SIGINT/SIGTERM can shut the context down while the executor builds its wait set
+        if rclpy.ok():
+            raise
     finally:
         node.shutdown()
         node.destroy_node()

@@ -7,6 +7,7 @@ from typing import Any, Callable
 import rclpy
 from builtin_interfaces.msg import Time
 from rclpy.executors import ExternalShutdownException
+from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -61,6 +62,10 @@ def spin_node(factory: Callable[[], Node], args=None) -> int:
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except rclpy_implementation.RCLError:
+        # SIGINT/SIGTERM can shut the context down while the executor builds its wait set
+        if rclpy.ok():
+            raise
     finally:
         if node is not None:
             node.destroy_node()
