@@ -61,6 +61,7 @@ speed:
   kp_rad_per_mps: 0.15
   ki_rad_per_m: 0.6
   max_pitch_rad: 0.12
+  min_command_mps: 0.03         # in place the PI decays: drift +0.050 -> -0.021 m/s (3 seeds, 30 s)
 com_filter:
   q_pos_m2: 1.0e-7              # per 10 ms cycle
   q_vel_m2ps2: 1.0e-5

@@ -8,6 +8,11 @@ joints, positive = lean forward) [rad]::
 
 Anti-windup: the integral is clipped to ``[-max, +max]`` and, while the output saturates, only
 grows as far as needed to reach the limit (``I <= max - P``), so it unwinds within a phase.
+
+Walking in place (``|v_cmd| < min_command_mps``) the PI does not run: the integral (and the
+output) halve every phase. Why: in MuJoCo the filtered CoM velocity reads about 0.07 m/s below
+the true speed in place, so the PI held its full forward lean and the robot drifted forward at
++0.05 m/s; without it the drift is -0.02 m/s (3 seeds, 30 s, 2026-12-13).
 """
 from __future__ import annotations
 
@@ -24,9 +29,10 @@ class SpeedParams:
     kp_rad_per_mps: float = 0.15
     ki_rad_per_m: float = 0.6
     max_pitch_rad: float = 0.12
+    min_command_mps: float = 0.0     # below this |command| the PI decays instead of running
 
     def __post_init__(self) -> None:
-        vals = (self.kp_rad_per_mps, self.ki_rad_per_m, self.max_pitch_rad)
+        vals = (self.kp_rad_per_mps, self.ki_rad_per_m, self.max_pitch_rad, self.min_command_mps)
         if not all(math.isfinite(v) and v >= 0 for v in vals):
             raise SpeedControllerError('speed controller gains/limits must be finite and >= 0')
 
@@ -46,6 +52,10 @@ class SpeedController:
         if not all(math.isfinite(v) for v in (v_mean, v_cmd, phase_s)) or phase_s <= 0:
             return self.output
         p = self.params
+        if abs(v_cmd) < p.min_command_mps:
+            self.integral *= 0.5
+            self.output = self.integral
+            return self.output
         err = v_cmd - v_mean
         prop = p.kp_rad_per_mps * err
         cand = self.integral + p.ki_rad_per_m * err * phase_s

@@ -49,3 +49,19 @@ def test_bad_inputs_and_mean():
     m.add(0.3, 0.03)
     m.add(float('inf'), 0.01)
     assert m.mean == pytest.approx(0.25) and m.duration == pytest.approx(0.04)
+
+
+def test_walking_in_place_the_pi_decays_instead_of_running():
+    c = SpeedController(SpeedParams(min_command_mps=0.03))
+    for _ in range(5):
+        c.update_phase(0.0, 0.2, 0.3)            # walking at 0.2 m/s, measured 0: lean builds
+    lean = c.output
+    assert lean > 0.05
+    # in place the (biased) velocity estimate no longer drives the lean: it halves each phase
+    before = c.integral
+    assert c.update_phase(-0.07, 0.0, 0.3) == pytest.approx(0.5 * before, abs=1e-12)
+    for _ in range(10):
+        c.update_phase(-0.07, 0.0, 0.3)
+    assert abs(c.output) < 1e-3 * lean
+    # and runs again as soon as a speed is commanded
+    assert c.update_phase(0.0, 0.1, 0.3) > 0
