@@ -35,7 +35,7 @@ from nao_logger import walk_topics as wt
 from nao_walk import transforms as tf
 from nao_walk.cycle_gate import CycleGate
 from nao_walk.lipm_msg import LipmMessageError, unpack as unpack_lipm
-from nao_walk.targets_msg import TargetsMessageError, decode as decode_targets
+from nao_walk.targets_msg import TargetsMessageError, com_and_double_support
 from nao_walk.lipm import Side
 from nao_walk.odometry import FootstepOdometry, yaw_to_quaternion
 from nao_walk.robot_model import JOINT_NAMES
@@ -132,11 +132,11 @@ class StateEstimatorNode(Node):
 
     def _on_targets(self, msg: MultiDOFJointTrajectory) -> None:
         try:
-            tg = decode_targets(msg)
+            com, double = com_and_double_support(msg)
         except TargetsMessageError as exc:
             self._reject(f'/walk/targets: {exc}')
             return
-        self._double = (tg.double_support, (tg.com[0], tg.com[1]))
+        self._double = (double, com)
         self._feedback('targets', stamp_ns(msg.header.stamp))
 
     def _feedback(self, source: str, answered_ns: int) -> None:

@@ -105,3 +105,17 @@ def decode(msg: MultiDOFJointTrajectory) -> DecodedTargets:
         arm_swing=(tr[4].translation.x, tr[4].translation.y),
         stiffness=min(max(tr[5].translation.x, 0.0), 1.0),
         double_support=tr[5].translation.y > 0.5)
+
+
+def com_and_double_support(msg: MultiDOFJointTrajectory) -> tuple[tuple[float, float], bool]:
+    """(CoM target x, y [m], double support) without decoding the rotations (the estimator
+    reads only these, every cycle)."""
+    if msg.header.frame_id not in SUPPORT_FRAMES:
+        raise TargetsMessageError(f'frame_id {msg.header.frame_id!r} is not a support sole')
+    if tuple(msg.joint_names) != NAMES or len(msg.points) != 1 \
+            or len(msg.points[0].transforms) != len(NAMES):
+        raise TargetsMessageError(f'expected joint_names {NAMES} and one point')
+    com, flags = msg.points[0].transforms[0].translation, msg.points[0].transforms[5].translation
+    if not all(math.isfinite(v) for v in (com.x, com.y, flags.y)):
+        raise TargetsMessageError('non-finite target values')
+    return (com.x, com.y), flags.y > 0.5

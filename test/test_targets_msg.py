@@ -42,3 +42,20 @@ def test_rejects_wrong_frame_names_and_nan():
     msg.points[0].transforms[0].translation.x = math.nan
     with pytest.raises(TargetsMessageError):
         decode(msg)
+
+
+def test_com_and_double_support_reads_only_those():
+    from builtin_interfaces.msg import Time
+    from nao_walk.targets_msg import TargetsMessageError, com_and_double_support, encode
+    msg = encode(Time(sec=3), 'left', (0.01, -0.05, 0.26), (0.0, 0.0), np.eye(4), (0, 0, 0),
+                 0.0, (0.0, 0.0), 1.0, double_support=True)
+    assert com_and_double_support(msg) == ((0.01, -0.05), True)
+    msg = encode(Time(sec=3), 'right', (0.02, 0.05, 0.26), (0.0, 0.0), np.eye(4), (0, 0, 0),
+                 0.0, (0.0, 0.0), 1.0)
+    assert com_and_double_support(msg) == ((0.02, 0.05), False)
+    msg.points[0].transforms[0].translation.x = math.nan
+    with pytest.raises(TargetsMessageError):
+        com_and_double_support(msg)
+    msg.header.frame_id = 'map'
+    with pytest.raises(TargetsMessageError):
+        com_and_double_support(msg)
