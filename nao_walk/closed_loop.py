@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 
 from nao_walk.fall_detector import FallDetector
 from nao_walk.gait import GaitState, WalkTargets
-from nao_walk.state_estimation import Estimate, StateEstimator
+from nao_walk.state_estimation import Estimate, StateEstimator, filter_prior_origin
 from nao_walk.walk_config import WalkConfig
 from nao_walk.ik_targets import SIDE_NAME, swing_matrix, torso_rpy
 from nao_walk.walk_kinematics import WalkKinematics
@@ -53,12 +53,11 @@ class WalkController:
         self.last: ControllerOutput | None = None
 
     def _filter_origin(self) -> tuple[float, float] | None:
-        """ZMP the CoM filter's model prior assumes: the pendulum origin in single support,
-        the CoM target itself in double support (static balance, no pendulum acceleration)."""
+        """CoM-filter prior origin from the previous cycle's targets (None before the first)."""
         if self.last is None:
             return None
         tg = self.last.targets
-        return tuple(tg.com[:2]) if tg.double_support else tg.origin
+        return filter_prior_origin(tg.double_support, tg.com[:2], tg.origin)
 
     def step(self, t: float, q_meas: Array, gyro: Array, accel: Array | None, fsr: Array,
              fallen: bool = False) -> ControllerOutput:

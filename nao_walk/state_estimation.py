@@ -102,3 +102,10 @@ class StateEstimator:
                         switched=est.switched)
 
 
+
+
+def filter_prior_origin(double_support: bool, com_target: tuple[float, float],
+                        pendulum_origin: tuple[float, float]) -> tuple[float, float]:
+    """ZMP the CoM filter's model prior assumes [m]: the pendulum origin in single support,
+    the CoM target itself in double support (static balance, no pendulum acceleration)."""
+    return tuple(com_target) if double_support else tuple(pendulum_origin)

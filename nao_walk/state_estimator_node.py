@@ -41,7 +41,7 @@ from nao_walk.odometry import FootstepOdometry, yaw_to_quaternion
 from nao_walk.robot_model import JOINT_NAMES
 from nao_walk.ros_io import (CONTROL_QOS, spin_node, stamp_ns, stamp_s,
                               walk_config_parameters)
-from nao_walk.state_estimation import StateEstimator
+from nao_walk.state_estimation import StateEstimator, filter_prior_origin
 from nao_walk.support_foot import FSR_NAMES, Contact
 
 SOLE_FRAME = {Side.LEFT: 'l_sole', Side.RIGHT: 'r_sole'}
@@ -60,7 +60,6 @@ class StateEstimatorNode(Node):
                                         support_params=cfg.support)
         self.odometry = FootstepOdometry(cfg.lipm.foot_separation_m)
         self.gait_support = Side.LEFT
-        self.origin: tuple[float, float] | None = None
         self._lipm_origin: tuple[float, float] | None = None
         self._double: tuple[bool, tuple[float, float]] | None = None   # from /walk/targets
         self._answered = {'lipm': -1, 'targets': -1}                   # stamps [ns]
@@ -139,12 +138,13 @@ class StateEstimatorNode(Node):
         self._double = (double, com)
         self._feedback('targets', stamp_ns(msg.header.stamp))
 
+    def _prior_origin(self) -> tuple[float, float] | None:
+        if self._double is None or self._lipm_origin is None:
+            return None
+        return filter_prior_origin(self._double[0], self._double[1], self._lipm_origin)
+
     def _feedback(self, source: str, answered_ns: int) -> None:
         self._answered[source] = max(self._answered[source], answered_ns)
-        if self._double is not None and self._double[0]:
-            self.origin = self._double[1]
-        else:
-            self.origin = self._lipm_origin
         for item in self.gate.feedback(min(self._answered.values())):
             self._process(*item)
 
@@ -157,7 +157,7 @@ class StateEstimatorNode(Node):
         gyro, accel = entry['imu']
         t = stamp_s(stamp)
         est = self.estimator.update(t, entry['q'], gyro, accel, entry['fsr'], self.gait_support,
-                                    self.origin)
+                                    self._prior_origin())
         if est.switched and self._last_other is not None:
             self.odometry.set_support(est.support, self._last_other)
         self._last_other = est.other_sole

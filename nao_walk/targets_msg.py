@@ -77,12 +77,16 @@ def encode(stamp, support: str, com, com_velocity, swing_sole: np.ndarray, torso
     return msg
 
 
-def decode(msg: MultiDOFJointTrajectory) -> DecodedTargets:
+def _check_layout(msg: MultiDOFJointTrajectory) -> None:
     if msg.header.frame_id not in SUPPORT_FRAMES:
         raise TargetsMessageError(f'frame_id {msg.header.frame_id!r} is not a support sole')
     if tuple(msg.joint_names) != NAMES or len(msg.points) != 1 \
             or len(msg.points[0].transforms) != len(NAMES):
         raise TargetsMessageError(f'expected joint_names {NAMES} and one point')
+
+
+def decode(msg: MultiDOFJointTrajectory) -> DecodedTargets:
+    _check_layout(msg)
     tr = msg.points[0].transforms
     vals = []
     for t in tr:
@@ -110,11 +114,7 @@ def decode(msg: MultiDOFJointTrajectory) -> DecodedTargets:
 def com_and_double_support(msg: MultiDOFJointTrajectory) -> tuple[tuple[float, float], bool]:
     """(CoM target x, y [m], double support) without decoding the rotations (the estimator
     reads only these, every cycle)."""
-    if msg.header.frame_id not in SUPPORT_FRAMES:
-        raise TargetsMessageError(f'frame_id {msg.header.frame_id!r} is not a support sole')
-    if tuple(msg.joint_names) != NAMES or len(msg.points) != 1 \
-            or len(msg.points[0].transforms) != len(NAMES):
-        raise TargetsMessageError(f'expected joint_names {NAMES} and one point')
+    _check_layout(msg)
     com, flags = msg.points[0].transforms[0].translation, msg.points[0].transforms[5].translation
     if not all(math.isfinite(v) for v in (com.x, com.y, flags.y)):
         raise TargetsMessageError('non-finite target values')

@@ -52,3 +52,9 @@ def test_bad_joint_vector_raises():
     with pytest.raises(ValueError):
         StateEstimator().update(0.0, np.full(26, np.nan), np.zeros(3), None, np.zeros(8),
                                 Side.LEFT, None)
+
+
+def test_filter_prior_origin_is_the_com_target_in_double_support():
+    from nao_walk.state_estimation import filter_prior_origin
+    assert filter_prior_origin(True, (0.01, -0.05), (0.02, 0.0)) == (0.01, -0.05)
+    assert filter_prior_origin(False, (0.01, -0.05), (0.02, 0.0)) == (0.02, 0.0)
