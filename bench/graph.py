@@ -33,8 +33,8 @@ def stats(values) -> str:
 
 def core_timing(sim_s: float) -> None:
     from nao_sim_bridge.sim_robot import SimRobot
-    from nao_walk.closed_loop import WalkController
-    from nao_walk.ik_targets import SIDE_NAME, swing_matrix, torso_rpy
+    from nao_walk.controller.closed_loop import WalkController
+    from nao_walk.controller.ik_targets import SIDE_NAME, swing_matrix, torso_rpy
     sim, ctl = SimRobot(), WalkController()
     t_est, t_mod, t_eng, t_kin = [], [], [], []
     w = ctl.walker
@@ -53,7 +53,7 @@ def core_timing(sim_s: float) -> None:
         q = ctl.kinematics.solve(SIDE_NAME[tg.support], tg.com, swing_matrix(tg), torso_rpy(tg),
                                  tg.torso_pitch, tg.arm_swing)
         d = time.perf_counter()
-        from nao_walk.closed_loop import ControllerOutput
+        from nao_walk.controller.closed_loop import ControllerOutput
         ctl.last = ControllerOutput(q, tg.stiffness, est, tg, ctl.kinematics.last.com_error_m)
         t_est.append(b - a), t_mod.append(b2 - b), t_eng.append(c - b2), t_kin.append(d - c)
         sim.step(q, tg.stiffness)

@@ -2,7 +2,7 @@
 
     .venv/bin/python bench/kinematics.py [--calls N]
 
-Rows: FK of all links/frames + CoM (nao_walk.kinematics); one leg IK; both legs with the shared
+Rows: FK of all links/frames + CoM (nao_walk.kinematics.body); one leg IK; both legs with the shared
 HipYawPitch; arm IK; unreachable-target variants; and the walking-cycle set
 (FK+CoM + both legs) × 3 correction iterations, target ≤ 0.3 ms.
 """
@@ -14,10 +14,10 @@ import time
 
 import numpy as np
 
-from nao_walk.arm_ik import ArmIk
-from nao_walk.kinematics import Kinematics
-from nao_walk.leg_ik import LEG_JOINTS, LegIk
-from nao_walk.robot_model import RobotModel
+from nao_walk.kinematics.arm_ik import ArmIk
+from nao_walk.kinematics.body import Kinematics
+from nao_walk.kinematics.leg_ik import LEG_JOINTS, LegIk
+from nao_walk.description.robot_model import RobotModel
 
 
 def _stats(fn, args_list, repeat: int = 1):

@@ -53,7 +53,7 @@ class OverrideError(ValueError):
 def nest(flat: dict) -> dict:
     """{'swing.step_height_m': 0.03} -> {'swing': {'step_height_m': 0.03}}; validates names
     against the WalkConfig dataclasses (WalkConfig.load silently ignores unknown keys)."""
-    from nao_walk.walk_config import WalkConfig
+    from nao_walk.controller.walk_config import WalkConfig
     cfg = WalkConfig()
     out: dict = {}
     for key, value in flat.items():
@@ -104,8 +104,8 @@ def run_walk(flat: dict, seed: int, vx: float, duration_s: float, *, start_s: fl
     ``after_push_s`` the run ends that long after the last push (survival window)."""
     from nao_sim_bridge.sim_robot import SimRobot
     from nao_sim_bridge.sim_config import SimConfig
-    from nao_walk.closed_loop import RunLog, WalkController, run
-    from nao_walk.walk_config import WalkConfig
+    from nao_walk.controller.closed_loop import RunLog, WalkController, run
+    from nao_walk.controller.walk_config import WalkConfig
 
     t0 = time.perf_counter()
     sim = SimRobot(SimConfig.load(noise_seed=int(seed), **(sim_overrides or {})))

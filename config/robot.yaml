@@ -52,7 +52,7 @@ timing:
   dcm_cycle_v6_s: 0.012
 
 standing_posture:
-  # Computed with nao_walk.kinematics from the URDF (see test_robot_model / model_info):
+  # Computed with nao_walk.kinematics.body from the URDF (see test_robot_model / model_info):
   # torso upright, feet flat and parallel (HipPitch + KneePitch + AnklePitch = 0, HipRoll =
   # AnkleRoll = 0), knees bent so that the whole-body CoM is 0.260 m above the sole plane
   # (CoM 8.7 mm ahead of the ankle, sole centre is +24 mm); arms hanging at the sides.

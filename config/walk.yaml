@@ -1,7 +1,7 @@
-# Walking core parameters (nao_walk.lipm / gait / swing_foot / speed_controller / com_filter /
+# Walking core parameters (nao_walk.lipm.phase / gait / swing_foot / speed_controller / com_filter /
 # tilt_filter / support_foot). Units in the names; frames: support-foot ground frame (origin on
 # the floor below the support ankle, x forward along the foot, y left, z up).
-# Loaded by nao_walk.gait.WalkConfig.from_dict(nao_walk.resources.load_config('walk')); nodes
+# Loaded by nao_walk.gait.engine.WalkConfig.from_dict(nao_walk.description.resources.load_config('walk')); nodes
 # expose each key as a ROS parameter '<section>.<key>'.
 lipm:
   com_height_m: 0.26            # pendulum height z_c (thesis used 0.265 in 8.3)

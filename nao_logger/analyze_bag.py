@@ -1,6 +1,6 @@
 """``nao_bag analyze``: the thesis' evaluation figures and summary numbers from a walking bag.
 
-Inputs (topic names/layouts from :mod:`nao_logger.walk_topics`; missing topics skip the parts that need them):
+Inputs (topic names/layouts from :mod:`nao_walk.interfaces.topics`; missing topics skip the parts that need them):
 
 =========================  ==========================================  ===========================================
 topic                      fields read                                 used for
@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from nao_logger import analyze as A
-from nao_logger import walk_topics as W
+from nao_walk.interfaces import topics as W
 from nao_logger.bag_read import iter_messages, open_bag, read_series, topics_of
 from nao_logger.plot import plot_panels, series_of
 

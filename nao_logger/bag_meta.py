@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import TYPE_CHECKING, Iterable
+from typing import Iterable, Protocol
 
 import yaml
 
@@ -19,13 +19,22 @@ try:
 except AttributeError:  # pragma: no cover - PyYAML built without libyaml
     _Dumper = yaml.SafeDumper
 
-if TYPE_CHECKING:
-    from nao_logger.recorder import TopicInfo
+
+
+class TopicInfo(Protocol):
+    """What the metadata needs of a recorded topic (:class:`nao_logger.recorder.TopicInfo`)."""
+
+    name: str
+    msgtype: str
+    rihs01: str
+
+    @property
+    def qos_yaml(self) -> str: ...
 
 VERSION = 8
 
 
-def metadata_dict(files: list[dict], topics: Iterable[tuple['TopicInfo', int]]) -> dict:
+def metadata_dict(files: list[dict], topics: Iterable[tuple[TopicInfo, int]]) -> dict:
     """Metadata mapping; ``files`` entries: {'path', 'start' [ns], 'end' [ns], 'count'}."""
     nonempty = [f for f in files if f['count'] > 0]
     start = min((f['start'] for f in nonempty), default=0)
@@ -64,7 +73,7 @@ def segment_metadata(name: str, t_min: int, t_max: int, count: int) -> str:
                      Dumper=_Dumper, default_flow_style=False).strip()
 
 
-def write_metadata(bag_dir: Path, files: list[dict], topics: Iterable[tuple['TopicInfo', int]]) -> Path:
+def write_metadata(bag_dir: Path, files: list[dict], topics: Iterable[tuple[TopicInfo, int]]) -> Path:
     """Write ``bag_dir/metadata.yaml`` atomically; returns its path."""
     text = yaml.dump(metadata_dict(files, topics), Dumper=_Dumper, default_flow_style=False, sort_keys=True)
     path = Path(bag_dir) / 'metadata.yaml'

@@ -7,7 +7,7 @@ no dots). Examples::
     /joint_states.position[LKneePitch]      # index by joint name (sibling 'name' list)
     /fsr.effort[LFsrFL]
     /joint_commands.points[0].positions[LKneePitch]   # name from the enclosing 'joint_names'
-    /walk/lipm.data[origin_y]               # named layout of /walk/lipm (nao_logger.walk_topics)
+    /walk/lipm.data[origin_y]               # named layout of /walk/lipm (nao_walk.interfaces.topics)
     /joint_states.position[*]               # every joint -> one column per name
     /imu.angular_velocity                   # a sub-message -> its numeric leaves (x, y, z)
     /cmd_vel                                # a whole topic -> all numeric leaves (header, covariances skipped)
@@ -22,7 +22,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from nao_logger import walk_topics
+from nao_walk.interfaces import topics as walk_topics
 
 _NAME_LISTS = ('name', 'names', 'joint_names')
 NAMED_ARRAYS: dict[tuple[str, str], tuple[str, ...]] = {(walk_topics.LIPM, 'data'): walk_topics.LIPM_FIELDS}

@@ -48,7 +48,7 @@ _ARRAY = {'topics', 'exclude'}
 
 def _defaults() -> dict:
     try:
-        from nao_walk.resources import load_config
+        from nao_walk.description.resources import load_config
         return load_config('logger')
     except Exception:  # noqa: BLE001 - fall back to built-in defaults when config is not found
         return {'output_dir': 'bags', 'topics': ['*'], 'exclude': ['/parameter_events'], 'autostart': True,

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 from rosbags.typesys import Stores, get_typestore
 
-from nao_logger import walk_topics as W
+from nao_walk.interfaces import topics as W
 from nao_logger.recorder import Recorder
 
 TS = get_typestore(Stores.ROS2_JAZZY)

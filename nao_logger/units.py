@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import re
 
-from nao_logger import walk_topics
+from nao_walk.interfaces import topics as walk_topics
 
 # (message type regex, field regex on the part after the topic) -> unit; first match wins
 _RULES: list[tuple[str, str, str]] = [

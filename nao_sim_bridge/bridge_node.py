@@ -45,7 +45,7 @@ from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
-from nao_walk.resources import load_config
+from nao_walk.description.resources import load_config
 from nao_sim_bridge.dcm_engine import Channel
 from nao_sim_bridge.ros_convert import (GroundTruthMessages, MessageError, SensorMessages,
                                         diagnostics_message,

@@ -78,7 +78,7 @@ class DcmEngine:
     """Timed-command interpolation for N actuators x 2 channels (position, stiffness).
 
     Args:
-        names: actuator names (unique strings), e.g. ``nao_walk.robot_model.JOINT_NAMES``.
+        names: actuator names (unique strings), e.g. ``nao_walk.description.robot_model.JOINT_NAMES``.
         lower, upper: position limits per actuator [rad] (lower <= upper).
         initial_positions: start targets [rad] (default: 0 clamped into the limits).
         initial_stiffness: start stiffness, scalar or per actuator, 0..1 (default 1).

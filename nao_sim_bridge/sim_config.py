@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
-from nao_walk.resources import load_config
+from nao_walk.description.resources import load_config
 
 
 NODE_KEYS = ('startup_wait_s', 'record_path', 'record_every_n')

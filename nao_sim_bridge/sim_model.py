@@ -1,8 +1,8 @@
-"""Build the simulated NAO: URDF (via ``nao_walk.mujoco_spec``) + floor, servos, IMU sensors.
+"""Build the simulated NAO: URDF (via ``nao_walk.description.mujoco_spec``) + floor, servos, IMU sensors.
 
 Nothing geometric is written here: bodies, masses, inertias, collision shapes, joint limits, the
 FSR / IMU frames and the HipYawPitch mimic all come from ``urdf/`` through
-:func:`nao_walk.mujoco_spec.spec_from_urdf`. This module adds what a URDF cannot say:
+:func:`nao_walk.description.mujoco_spec.spec_from_urdf`. This module adds what a URDF cannot say:
 
 * a free joint on ``base_link`` and a floor plane (friction ``floor_friction``);
 * collision filtering: robot geoms collide with the floor, feet also with each other, no other
@@ -26,8 +26,8 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from nao_walk.mujoco_spec import FREE_JOINT, spec_from_urdf
-from nao_walk.robot_model import JOINT_NAMES
+from nao_walk.description.mujoco_spec import FREE_JOINT, spec_from_urdf
+from nao_walk.description.robot_model import JOINT_NAMES
 from nao_sim_bridge.sim_config import SimConfig
 
 Array = NDArray[np.float64]

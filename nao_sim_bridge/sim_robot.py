@@ -30,8 +30,8 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from nao_walk.resources import load_config
-from nao_walk.robot_model import JOINT_NAMES
+from nao_walk.description.resources import load_config
+from nao_walk.description.robot_model import JOINT_NAMES
 from nao_sim_bridge.dcm_engine import Channel, CommandResult, DcmEngine, Mode
 from nao_sim_bridge.dead_time import DeadTimeQueue
 from nao_sim_bridge.ground_truth import ContactReader, GroundTruth, is_fallen, read_ground_truth

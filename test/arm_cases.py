@@ -1,11 +1,11 @@
 """Shared by the test_arm_* files: sides and points, joint limits, and the independent URDF FK
-(nao_walk.kinematics) of an arm point."""
+(nao_walk.kinematics.body) of an arm point."""
 from __future__ import annotations
 
 import numpy as np
 
-from nao_walk import transforms as tf
-from nao_walk.arm_geometry import ARM_JOINTS, GRIPPER_FRAMES, WRIST_FRAMES
+from nao_walk.description import transforms as tf
+from nao_walk.kinematics.arm_geometry import ARM_JOINTS, GRIPPER_FRAMES, WRIST_FRAMES
 
 SIDES = ('left', 'right')
 POINTS = ('hand', 'wrist', 'gripper')

@@ -26,21 +26,21 @@ def facts_path() -> Path:
 @pytest.fixture(scope='session')
 def robot_model():
     """The package URDF parsed once per session."""
-    from nao_walk.robot_model import RobotModel
+    from nao_walk.description.robot_model import RobotModel
     return RobotModel.load()
 
 
 @pytest.fixture(scope='session')
 def kin(robot_model):
     """Kinematics of the package URDF."""
-    from nao_walk.kinematics import Kinematics
+    from nao_walk.kinematics.body import Kinematics
     return Kinematics(robot_model)
 
 
 @pytest.fixture(scope='session')
 def mj_model():
     """The package URDF compiled by MuJoCo (fixed base)."""
-    from nao_walk.mujoco_spec import spec_from_urdf
+    from nao_walk.description.mujoco_spec import spec_from_urdf
     return spec_from_urdf().compile()
 
 

@@ -1,11 +1,11 @@
 """Shared by the test_leg_* files: sides, joint limits, the independent URDF FK
-(nao_walk.kinematics) of a sole, and the pose error."""
+(nao_walk.kinematics.body) of a sole, and the pose error."""
 from __future__ import annotations
 
 import numpy as np
 
-from nao_walk import transforms as tf
-from nao_walk.leg_geometry import LEG_JOINTS, SOLE_FRAMES
+from nao_walk.description import transforms as tf
+from nao_walk.kinematics.leg_geometry import LEG_JOINTS, SOLE_FRAMES
 
 SIDES = ('left', 'right')
 

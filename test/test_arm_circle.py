@@ -1,5 +1,5 @@
-"""Elbow-circle arm positioning (nao_walk.arm_circle), directly and through ArmIk, against the
-independent URDF FK (nao_walk.kinematics)."""
+"""Elbow-circle arm positioning (nao_walk.kinematics.arm_circle), directly and through ArmIk, against the
+independent URDF FK (nao_walk.kinematics.body)."""
 from __future__ import annotations
 
 import dataclasses
@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from nao_walk.arm_circle import circle_angles, circle_position
-from nao_walk.arm_ik import ArmIk
+from nao_walk.kinematics.arm_circle import circle_angles, circle_position
+from nao_walk.kinematics.arm_ik import ArmIk
 
 from arm_cases import POINTS, SIDES, limits, point_pose
 

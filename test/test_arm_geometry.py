@@ -1,11 +1,11 @@
-"""Arm geometry and FK (nao_walk.arm_geometry) against the URDF FK (nao_walk.kinematics)."""
+"""Arm geometry and FK (nao_walk.kinematics.arm_geometry) against the URDF FK (nao_walk.kinematics.body)."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from nao_walk import transforms as tf
-from nao_walk.arm_geometry import (ARM_JOINTS, GRIPPER_FRAMES, POINTS, WRIST_FRAMES, ArmGeometry,
+from nao_walk.description import transforms as tf
+from nao_walk.kinematics.arm_geometry import (ARM_JOINTS, GRIPPER_FRAMES, POINTS, WRIST_FRAMES, ArmGeometry,
                                    ArmIkError, check_point, check_side, rot)
 
 from arm_cases import SIDES, limits, q26

@@ -1,4 +1,4 @@
-"""Arm IK (nao_walk.arm_ik) against the independent URDF FK (nao_walk.kinematics).
+"""Arm IK (nao_walk.kinematics.arm_ik) against the independent URDF FK (nao_walk.kinematics.body).
 
 Geometry/FK: test_arm_geometry.py; elbow circle: test_arm_circle.py; unreachable targets:
 test_arm_nearest.py."""
@@ -7,9 +7,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from nao_walk import arm_circle, arm_geometry, arm_ik
-from nao_walk import transforms as tf
-from nao_walk.arm_ik import ArmIk, ArmIkError
+from nao_walk.kinematics import arm_circle
+from nao_walk.kinematics import arm_geometry
+from nao_walk.kinematics import arm_ik
+from nao_walk.description import transforms as tf
+from nao_walk.kinematics.arm_ik import ArmIk, ArmIkError
 
 from arm_cases import POINTS, SIDES, limits, point_pose
 

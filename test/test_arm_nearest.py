@@ -1,12 +1,12 @@
-"""Closest arm configuration for unreachable target points (nao_walk.arm_nearest), through ArmIk
-and directly, against the independent URDF FK (nao_walk.kinematics)."""
+"""Closest arm configuration for unreachable target points (nao_walk.kinematics.arm_nearest), through ArmIk
+and directly, against the independent URDF FK (nao_walk.kinematics.body)."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from nao_walk.arm_ik import ArmIk
-from nao_walk.arm_nearest import lm_position, nearest
+from nao_walk.kinematics.arm_ik import ArmIk
+from nao_walk.kinematics.arm_nearest import lm_position, nearest
 
 from arm_cases import POINTS, SIDES, limits, point_pose
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 import pytest
 
 from nao_logger import fields as F
-from nao_logger import walk_topics as wt
+from nao_walk.interfaces import topics as wt
 from nao_logger.selection import SelectionError, TopicSelection, split_patterns
 from nao_logger.synthetic import sample_messages
 

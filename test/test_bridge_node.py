@@ -22,7 +22,7 @@ from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from nao_walk.robot_model import JOINT_NAMES
+from nao_walk.description.robot_model import JOINT_NAMES
 
 QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 HEAD = JOINT_NAMES.index('HeadYaw')

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from nao_sim_bridge.sim_robot import SimRobot
-from nao_walk.closed_loop import RunLog, WalkController, run
+from nao_walk.controller.closed_loop import RunLog, WalkController, run
 
 
 def _walk(duration_s, push=None, push_at_s=5.0, push_duration_s=0.1, command=None):

@@ -6,9 +6,9 @@ import math
 import numpy as np
 import pytest
 
-from nao_walk.com_filter import (ComFilter, ComFilterError, ComFilterParams, ComKalman1D,
+from nao_walk.estimation.com_filter import (ComFilter, ComFilterError, ComFilterParams, ComKalman1D,
                                  lipm_transition)
-from nao_walk.lipm import ComState, Step
+from nao_walk.lipm.phase import ComState, Step
 
 P = ComFilterParams()
 K = P.k
@@ -111,9 +111,9 @@ def test_bad_inputs_and_reframe():
 
 
 def test_com_estimator_pipeline_projection_and_switch():
-    from nao_walk.com_filter import ComEstimator
-    from nao_walk.lipm import Side
-    from nao_walk.transforms import from_rpy_xyz, inverse
+    from nao_walk.estimation.com_filter import ComEstimator
+    from nao_walk.lipm.phase import Side
+    from nao_walk.description.transforms import from_rpy_xyz, inverse
     # world: left sole at (0, 0.05), right sole at (0.06, -0.05); torso pitched 0.1 rad
     T_w_torso = from_rpy_xyz([0.0, 0.1, 0.0], [0.02, 0.0, 0.33])
     T_w_l = from_rpy_xyz([0, 0, 0], [0.0, 0.05, 0.0])

@@ -1,7 +1,7 @@
 """CycleGate: input k waits for the feedback of k-1; a silent feedback source never stalls."""
 from __future__ import annotations
 
-from nao_walk.cycle_gate import CycleGate
+from nao_walk.nodes.cycle_gate import CycleGate
 
 MS = 1_000_000
 

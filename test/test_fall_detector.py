@@ -3,7 +3,7 @@ import math
 
 import numpy as np
 
-from nao_walk.fall_detector import FallDetector
+from nao_walk.estimation.fall_detector import FallDetector
 
 
 def test_upright_with_walking_accelerations_is_not_a_fall():

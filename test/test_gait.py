@@ -6,10 +6,10 @@ import math
 import numpy as np
 import pytest
 
-from nao_walk.gait import GaitError, GaitParams, GaitState
-from nao_walk.pendulum_model import PendulumModelParams
-from nao_walk.walker import Walker
-from nao_walk.lipm import ComState, Side, Status, Step, flow, to_next_frame
+from nao_walk.gait.engine import GaitError, GaitParams, GaitState
+from nao_walk.lipm.pendulum_model import PendulumModelParams
+from nao_walk.controller.walker import Walker
+from nao_walk.lipm.phase import ComState, Side, Status, Step, flow, to_next_frame
 
 DT = 0.01
 
@@ -214,11 +214,11 @@ def test_lateral_push_in_gait_lengthens_phase():
 
 
 def test_walk_yaml_loads_into_every_parameter_set():
-    from nao_walk.com_filter import ComFilterParams
-    from nao_walk.walk_config import WalkConfig, WalkConfigError
-    from nao_walk.resources import load_config
-    from nao_walk.support_foot import SupportParams
-    from nao_walk.tilt_filter import TiltFilterParams
+    from nao_walk.estimation.com_filter import ComFilterParams
+    from nao_walk.controller.walk_config import WalkConfig, WalkConfigError
+    from nao_walk.description.resources import load_config
+    from nao_walk.estimation.support_foot import SupportParams
+    from nao_walk.estimation.tilt_filter import TiltFilterParams
     cfg = load_config('walk')
     wc = WalkConfig.from_dict(cfg)
     assert wc.lipm.dead_time_s == 0.04 and wc.lipm.com_height_m == 0.26
@@ -240,7 +240,7 @@ def test_walk_yaml_loads_into_every_parameter_set():
 @pytest.mark.parametrize('sigma', [0.003, 0.005])
 def test_noisy_closed_loop_with_com_filter(sigma):
     """5 mm CoM measurement noise through the CoM Kalman filter: walks 20 s at 0.2 m/s."""
-    from nao_walk.com_filter import ComFilter, ComFilterParams
+    from nao_walk.estimation.com_filter import ComFilter, ComFilterParams
     rng = np.random.default_rng(11)
     e = Walker()
     plant = IdealPlant(e)
@@ -268,7 +268,7 @@ def test_noisy_closed_loop_with_com_filter(sigma):
 
 def test_alternative_x_update_walks_under_noise():
     """Thesis 8.4 update with the 12-sample fit and speed blending: 3 mm noise, 15 s in place."""
-    from nao_walk.com_filter import ComFilter, ComFilterParams
+    from nao_walk.estimation.com_filter import ComFilter, ComFilterParams
     sigma = 0.003
     rng = np.random.default_rng(3)
     e = Walker(model=PendulumModelParams(alternative_x=True))

@@ -1,4 +1,4 @@
-"""nao_walk.kinematics vs MuJoCo's own kinematics of the same URDF (mj_kinematics, mj_comPos).
+"""nao_walk.kinematics.body vs MuJoCo's own kinematics of the same URDF (mj_kinematics, mj_comPos).
 
 >= 1000 random in-limit configurations: every link/frame pose (position < 1e-9 m, rotation
 < 1e-9 rad via transforms.rotation_angle_between), link CoMs (xipos), whole-body and subtree
@@ -9,9 +9,9 @@ import math
 import numpy as np
 import pytest
 
-from nao_walk import transforms as tf
-from nao_walk.resources import load_config
-from nao_walk.robot_model import JOINT_NAMES
+from nao_walk.description import transforms as tf
+from nao_walk.description.resources import load_config
+from nao_walk.description.robot_model import JOINT_NAMES
 
 mujoco = pytest.importorskip('mujoco')
 
@@ -77,7 +77,7 @@ def test_fk_and_com_match_mujoco(kin, mj_model):
 
 
 def test_floating_base_agrees_relative_to_torso(kin):
-    from nao_walk.mujoco_spec import FREE_JOINT, spec_from_urdf
+    from nao_walk.description.mujoco_spec import FREE_JOINT, spec_from_urdf
     model = spec_from_urdf(floating_base=True).compile()
     data = mujoco.MjData(model)
     rng = np.random.default_rng(11)
@@ -232,8 +232,8 @@ GENERIC = """<robot name="g">
 
 
 def test_generic_joint_types_and_urdf_mimic():
-    from nao_walk.kinematics import Kinematics
-    from nao_walk.robot_model import RobotModel
+    from nao_walk.kinematics.body import Kinematics
+    from nao_walk.description.robot_model import RobotModel
     k = Kinematics(RobotModel(GENERIC, joint_names=('spin', 'slide')))
     q = np.array([0.3, 0.25])
     frames = k.forward(q)

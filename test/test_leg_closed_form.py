@@ -1,4 +1,4 @@
-"""Closed-form leg IK branches (nao_walk.leg_closed_form) against the URDF FK."""
+"""Closed-form leg IK branches (nao_walk.kinematics.leg_closed_form) against the URDF FK."""
 from __future__ import annotations
 
 import math
@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from nao_walk.leg_closed_form import hip_orth, knee_angle, solve5, solve5_all, solve6, wrap
-from nao_walk.leg_geometry import LegGeometry
+from nao_walk.kinematics.leg_closed_form import hip_orth, knee_angle, solve5, solve5_all, solve6, wrap
+from nao_walk.kinematics.leg_geometry import LegGeometry
 
 from leg_cases import SIDES, sole
 

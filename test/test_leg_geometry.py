@@ -1,4 +1,4 @@
-"""Leg geometry and plain-math FK (nao_walk.leg_geometry) against the URDF FK (kinematics)."""
+"""Leg geometry and plain-math FK (nao_walk.kinematics.leg_geometry) against the URDF FK (kinematics)."""
 from __future__ import annotations
 
 import math
@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from nao_walk import transforms as tf
-from nao_walk.leg_geometry import (LEG_JOINTS, LegGeometry, LegIkError, check_side, clamp,
+from nao_walk.description import transforms as tf
+from nao_walk.kinematics.leg_geometry import (LEG_JOINTS, LegGeometry, LegIkError, check_side, clamp,
                                    is_rotation, rotation_angle, violation)
 
 from leg_cases import SIDES, sole

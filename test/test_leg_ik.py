@@ -1,4 +1,4 @@
-"""Leg IK (nao_walk.leg_ik) against the independent URDF FK (nao_walk.kinematics).
+"""Leg IK (nao_walk.kinematics.leg_ik) against the independent URDF FK (nao_walk.kinematics.body).
 
 Geometry/FK: test_leg_geometry.py; closed-form branches: test_leg_closed_form.py; unreachable
 targets: test_leg_nearest.py."""
@@ -9,8 +9,10 @@ import math
 import numpy as np
 import pytest
 
-from nao_walk import leg_geometry, leg_ik, leg_nearest
-from nao_walk.leg_ik import LEG_JOINTS, LegIk, LegIkError
+from nao_walk.kinematics import leg_geometry
+from nao_walk.kinematics import leg_ik
+from nao_walk.kinematics import leg_nearest
+from nao_walk.kinematics.leg_ik import LEG_JOINTS, LegIk, LegIkError
 
 from leg_cases import SIDES, limits, pose_error, sole
 

@@ -1,14 +1,14 @@
-"""Closest leg configuration for unreachable sole targets (nao_walk.leg_nearest), through LegIk
-and directly, against the independent URDF FK (nao_walk.kinematics)."""
+"""Closest leg configuration for unreachable sole targets (nao_walk.kinematics.leg_nearest), through LegIk
+and directly, against the independent URDF FK (nao_walk.kinematics.body)."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from nao_walk import transforms as tf
-from nao_walk.leg_geometry import LegGeometry
-from nao_walk.leg_ik import LegIk
-from nao_walk import leg_nearest as ln
+from nao_walk.description import transforms as tf
+from nao_walk.kinematics.leg_geometry import LegGeometry
+from nao_walk.kinematics.leg_ik import LegIk
+from nao_walk.kinematics import leg_nearest as ln
 
 from leg_cases import SIDES, limits, pose_error, sole
 

@@ -1,4 +1,4 @@
-"""Tests of nao_walk.lipm (the planner) against hand-derived values, a numeric root finder and an
+"""Tests of nao_walk.lipm.phase (the planner) against hand-derived values, a numeric root finder and an
 ideal LIPM; the re-exported names of lipm_types, lipm_flow and lipm_alternative."""
 from __future__ import annotations
 
@@ -8,8 +8,11 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from nao_walk import lipm, lipm_alternative, lipm_flow, lipm_types
-from nao_walk.lipm import (ComState, LipmError, LipmParams, Side, Status, StepCommand, com_at,
+from nao_walk.lipm import phase as lipm
+from nao_walk.lipm import alternative as lipm_alternative
+from nao_walk.lipm import exact_flow as lipm_flow
+from nao_walk.lipm import types as lipm_types
+from nao_walk.lipm.phase import (ComState, LipmError, LipmParams, Side, Status, StepCommand, com_at,
                            commanded_step, fit_y, flow, plan_x, predict, solve_switch_times,
                            to_next_frame, update_from_measurement)
 
@@ -311,16 +314,16 @@ def test_lateral_ankle_strategy_shifts_origin_outwards():
     assert rec0[-1].get('fell') and not rec[-1].get('fell')
 
 
-def test_moved_names_are_re_exported_unchanged():
-    """``from nao_walk.lipm import X`` keeps working for every name that moved out."""
-    moved = {lipm_types: ('MAX_POSITION_M', 'MAX_SPEED_MPS', 'LipmError', 'Side', 'Status',
-                          'LipmParams', 'ComState', 'Step', 'StepCommand', 'SwitchTimes', 'XPlan',
-                          'PendulumPhase'),
+def test_package_exports_every_public_name_of_its_modules():
+    """``from nao_walk.lipm import X`` works for the public names of types, flow and 8.4."""
+    import nao_walk.lipm as package
+    moved = {lipm_types: ('LipmError', 'Side', 'Status', 'LipmParams', 'ComState', 'Step',
+                          'StepCommand', 'SwitchTimes', 'XPlan', 'PendulumPhase'),
              lipm_flow: ('flow', 'zmp'),
              lipm_alternative: ('fit_x_window', 'alternative_step', 'plan_x_alternative',
                                 'AlternativeXEstimator')}
     for module, names in moved.items():
         for name in names:
-            assert getattr(lipm, name) is getattr(module, name), name
-            assert name in lipm.__all__, name
-    assert all(hasattr(lipm, name) for name in lipm.__all__)
+            assert getattr(package, name) is getattr(module, name), name
+            assert name in package.__all__, name
+    assert all(hasattr(package, name) for name in package.__all__)

@@ -1,13 +1,13 @@
-"""Tests of nao_walk.lipm_alternative: the 8.4 x update (window fit, step, plan, estimator)."""
+"""Tests of nao_walk.lipm.alternative: the 8.4 x update (window fit, step, plan, estimator)."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from nao_walk.lipm_alternative import (AlternativeXEstimator, alternative_step, fit_x_window,
+from nao_walk.lipm.alternative import (AlternativeXEstimator, alternative_step, fit_x_window,
                                        plan_x_alternative)
-from nao_walk.lipm_flow import flow
-from nao_walk.lipm_types import LipmError, LipmParams, Status
+from nao_walk.lipm.exact_flow import flow
+from nao_walk.lipm.types import LipmError, LipmParams, Status
 
 P = LipmParams()
 K = P.k

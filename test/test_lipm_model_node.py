@@ -15,11 +15,11 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float64MultiArray
 
-from nao_logger import walk_topics as wt
-from nao_walk.lipm import Side, Step, StepCommand
-from nao_walk.lipm_model_node import LipmModelNode
-from nao_walk.lipm_msg import FLAG_BITS, pack_command, unpack
-from nao_walk.pendulum_model import GaitCommand, GaitMode
+from nao_walk.interfaces import topics as wt
+from nao_walk.lipm.phase import Side, Step, StepCommand
+from nao_walk.nodes.lipm_model_node import LipmModelNode
+from nao_walk.nodes.lipm_msg import FLAG_BITS, pack_command, unpack
+from nao_walk.lipm.pendulum_model import GaitCommand, GaitMode
 
 QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 CLOSED = FLAG_BITS['closed_loop']

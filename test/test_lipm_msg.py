@@ -6,12 +6,12 @@ import math
 
 import pytest
 
-from nao_logger import walk_topics as wt
-from nao_walk import lipm
-from nao_walk.lipm import ComState, Side, Status, Step, StepCommand
-from nao_walk.lipm_msg import (FLAG_BITS, LipmMessageError, pack, pack_command, unpack,
+from nao_walk.interfaces import topics as wt
+from nao_walk.lipm import phase as lipm
+from nao_walk.lipm.phase import ComState, Side, Status, Step, StepCommand
+from nao_walk.nodes.lipm_msg import (FLAG_BITS, LipmMessageError, pack, pack_command, unpack,
                                unpack_command)
-from nao_walk.pendulum_model import (GaitCommand, GaitMode, PendulumModel, PendulumOutput,
+from nao_walk.lipm.pendulum_model import (GaitCommand, GaitMode, PendulumModel, PendulumOutput,
                                      inverse_step)
 
 DT = 0.01

@@ -1,4 +1,4 @@
-"""Tests of nao_walk.lipm_types: parameter validation and derived values, side, CoM state, phase."""
+"""Tests of nao_walk.lipm.types: parameter validation and derived values, side, CoM state, phase."""
 from __future__ import annotations
 
 import dataclasses
@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from nao_walk.lipm_types import (ComState, LipmError, LipmParams, PendulumPhase, Side, Status,
+from nao_walk.lipm.types import (ComState, LipmError, LipmParams, PendulumPhase, Side, Status,
                                  Step)
 
 P = LipmParams()

@@ -11,7 +11,7 @@ from mcap.reader import make_reader
 from rclpy.serialization import deserialize_message
 from rosbags.highlevel import AnyReader
 
-from nao_logger.walk_topics import LIPM_SIZE
+from nao_walk.interfaces.topics import LIPM_SIZE
 from nao_logger import recorder as R
 from nao_logger.logger_node import message_class
 from nao_logger.repair import repair

@@ -5,8 +5,8 @@ import math
 
 import pytest
 
-from nao_walk.lipm import Side, Step
-from nao_walk.odometry import FootstepOdometry, OdometryError, compose, yaw_to_quaternion
+from nao_walk.lipm.phase import Side, Step
+from nao_walk.estimation.odometry import FootstepOdometry, OdometryError, compose, yaw_to_quaternion
 
 
 def test_straight_walk_hand_values():
@@ -43,8 +43,8 @@ def test_bad_inputs_and_support_change():
 
 
 def test_planar_step_from_forward_kinematics():
-    from nao_walk.odometry import planar_step
-    from nao_walk.transforms import from_rpy_xyz
+    from nao_walk.estimation.odometry import planar_step
+    from nao_walk.description.transforms import from_rpy_xyz
     old = from_rpy_xyz([0.02, -0.1, 0.0], [0.01, 0.05, -0.33])    # torso pitched: sole tilted in torso
     step_true = from_rpy_xyz([0, 0, 0.2], [0.06, -0.1, 0.0])        # new sole in old sole frame
     new = old @ step_true

@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from nao_walk import lipm
-from nao_walk.lipm import ComState, LipmParams, Side, Status, Step, StepCommand
-from nao_walk.pendulum_model import (GaitCommand, GaitMode, PendulumModel, PendulumModelError,
+from nao_walk.lipm import phase as lipm
+from nao_walk.lipm.phase import ComState, LipmParams, Side, Status, Step, StepCommand
+from nao_walk.lipm.pendulum_model import (GaitCommand, GaitMode, PendulumModel, PendulumModelError,
                                      PendulumModelParams, PendulumOutput, inverse_step)
 
 DT = 0.01

@@ -1,10 +1,10 @@
-"""nao_walk.resources: runtime files found in the source tree and via NAO_WALK_SHARE."""
+"""nao_walk.description.resources: runtime files found in the source tree and via NAO_WALK_SHARE."""
 import shutil
 
 import pytest
 
-from nao_walk import resources
-from nao_walk.robot_model import RobotModel
+from nao_walk.description import resources
+from nao_walk.description.robot_model import RobotModel
 
 
 def test_source_tree_layout(repo_root, monkeypatch):

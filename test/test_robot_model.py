@@ -1,10 +1,10 @@
-"""nao_walk.robot_model: URDF parsing, API of RobotModel/Joint/Link, UrdfError on bad files."""
+"""nao_walk.description.robot_model: URDF parsing, API of RobotModel/Joint/Link, UrdfError on bad files."""
 import math
 
 import numpy as np
 import pytest
 
-from nao_walk.robot_model import JOINT_NAMES, RobotModel, UrdfError
+from nao_walk.description.robot_model import JOINT_NAMES, RobotModel, UrdfError
 
 SQRT_HALF = math.sqrt(0.5)
 

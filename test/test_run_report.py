@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from nao_walk import run_report as rr
-from nao_walk.run_report import PushRecord, Recording, ReportError
+from nao_walk.scenario import report as rr
+from nao_walk.scenario.report import PushRecord, Recording, ReportError
 
 PNG = b'\x89PNG\r\n\x1a\n'
 

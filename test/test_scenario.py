@@ -11,8 +11,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from nao_walk import scenario as runner
-from nao_walk import scenario_graph, scenario_runner_node
+from nao_walk.scenario import cli as runner
+from nao_walk.scenario import graph as scenario_graph
+from nao_walk.scenario import runner_node as scenario_runner_node
 
 
 def clean_env() -> dict[str, str]:
@@ -22,7 +23,7 @@ def clean_env() -> dict[str, str]:
 
 
 def run_cli(args: list[str], timeout: float = 120.0) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, '-m', 'nao_walk.scenario', *args], env=clean_env(),
+    return subprocess.run([sys.executable, '-m', 'nao_walk.scenario.cli', *args], env=clean_env(),
                           capture_output=True, text=True, timeout=timeout)
 
 
@@ -121,7 +122,7 @@ def test_sigint_stops_the_graph_cleanly_and_still_reports(tmp_path: Path):
     path = tmp_path / 'long.yaml'
     path.write_text(yaml.safe_dump({'name': 'long', 'duration_s': 60.0, 'clock_mode': 'realtime',
                                     'nodes': ['sim_bridge']}))
-    proc = subprocess.Popen([sys.executable, '-m', 'nao_walk.scenario', str(path), '--runs-dir',
+    proc = subprocess.Popen([sys.executable, '-m', 'nao_walk.scenario.cli', str(path), '--runs-dir',
                              str(tmp_path / 'runs')], env=clean_env(), stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
     lines = []
@@ -146,7 +147,7 @@ def test_sigint_stops_the_graph_cleanly_and_still_reports(tmp_path: Path):
 
 
 def test_moved_names_are_re_exported_unchanged():
-    """``from nao_walk.scenario import X`` keeps working for the names that moved out."""
+    """``from nao_walk.scenario.cli import X`` keeps working for the names that moved out."""
     for name in ('GraphError', 'DomainSharedError', 'Graph', 'pick_domain_id'):
         assert getattr(runner, name) is getattr(scenario_graph, name), name
     for name in ('make_runner_node', 'PROGRESS_EVERY_S', 'CMD_PERIOD_S'):

@@ -6,9 +6,9 @@ import subprocess
 import sys
 from pathlib import Path
 
-from nao_walk import scenario_graph
-from nao_walk.scenario_graph import Graph, pick_domain_id
-from nao_walk.scenario_launch import NodeEntry
+from nao_walk.scenario import graph as scenario_graph
+from nao_walk.scenario.graph import Graph, pick_domain_id
+from nao_walk.scenario.launch import NodeEntry
 
 
 def clean_env() -> dict[str, str]:

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import yaml
 
-from nao_walk import scenario_launch as launch
-from nao_walk.scenario_spec import parse_scenario
+from nao_walk.scenario import launch
+from nao_walk.scenario.spec import parse_scenario
 
 from scenario_cases import good
 
@@ -16,10 +16,10 @@ from scenario_cases import good
 def test_default_node_table():
     assert [(n.name, n.module, n.role, n.use_sim_time) for n in launch.DEFAULT_NODES] == [
         ('sim_bridge', 'nao_sim_bridge.bridge_node', 'bridge', False),
-        ('state_estimator', 'nao_walk.state_estimator_node', 'walking', True),
-        ('lipm_model', 'nao_walk.lipm_model_node', 'walking', True),
-        ('walking_engine', 'nao_walk.walking_engine_node', 'walking', True),
-        ('kinematics', 'nao_walk.kinematics_node', 'walking', True),
+        ('state_estimator', 'nao_walk.nodes.state_estimator_node', 'walking', True),
+        ('lipm_model', 'nao_walk.nodes.lipm_model_node', 'walking', True),
+        ('walking_engine', 'nao_walk.nodes.walking_engine_node', 'walking', True),
+        ('kinematics', 'nao_walk.nodes.kinematics_node', 'walking', True),
         ('nao_logger', 'nao_logger.logger_node', 'logger', True)]
     assert launch.NODE_NAMES == tuple(n.name for n in launch.DEFAULT_NODES)
 

@@ -11,9 +11,9 @@ from geometry_msgs.msg import PointStamped
 from nav_msgs.msg import Odometry
 from std_msgs.msg import Bool, Float64MultiArray, String
 
-from nao_logger import walk_topics as wt
-from nao_walk.scenario_runner_node import CMD_PERIOD_S, make_runner_node
-from nao_walk.scenario_types import CmdVel, Event, Push, Scenario
+from nao_walk.interfaces import topics as wt
+from nao_walk.scenario.runner_node import CMD_PERIOD_S, make_runner_node
+from nao_walk.scenario.types import CmdVel, Event, Push, Scenario
 
 T0_NS = 100 * 1_000_000_000      # sim time of the first armed ground-truth cycle
 YAW = math.pi / 2                 # the robot faces world +y

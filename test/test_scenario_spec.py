@@ -6,8 +6,10 @@ from pathlib import Path
 import pytest
 import yaml
 
-from nao_walk import scenario_launch, scenario_spec as spec, scenario_types
-from nao_walk.scenario_spec import ScenarioError, parse_scenario
+from nao_walk.scenario import launch as scenario_launch
+from nao_walk.scenario import spec
+from nao_walk.scenario import types as scenario_types
+from nao_walk.scenario.spec import ScenarioError, parse_scenario
 
 from scenario_cases import GOOD, good
 
@@ -133,7 +135,7 @@ def test_load_errors_name_the_file(tmp_path: Path):
 
 
 def test_moved_names_are_re_exported_unchanged():
-    """``from nao_walk.scenario_spec import X`` keeps working for the names that moved out."""
+    """``from nao_walk.scenario.spec import X`` keeps working for the names that moved out."""
     moved = {scenario_types: ('DEFAULT_SERVICES', 'CmdVel', 'Push', 'Event', 'Scenario',
                               'Timeline'),
              scenario_launch: ('NodeEntry', 'DEFAULT_NODES', 'NODE_NAMES', 'select_nodes',

@@ -7,9 +7,9 @@ import math
 import pytest
 import yaml
 
-from nao_walk import scenario_spec as spec
-from nao_walk.scenario_spec import parse_scenario
-from nao_walk.scenario_types import DEFAULT_SERVICES, CmdVel, Event, Push, Scenario, Timeline
+from nao_walk.scenario import spec
+from nao_walk.scenario.spec import parse_scenario
+from nao_walk.scenario.types import DEFAULT_SERVICES, CmdVel, Event, Push, Scenario, Timeline
 
 from scenario_cases import GOOD, good
 

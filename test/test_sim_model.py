@@ -5,7 +5,7 @@ import pytest
 
 from nao_sim_bridge.sim_config import SimConfig
 from nao_sim_bridge.sim_model import FSR_NAMES, MIMIC_JOINT, ServoBank, build
-from nao_walk.robot_model import JOINT_NAMES
+from nao_walk.description.robot_model import JOINT_NAMES
 
 
 @pytest.fixture(scope='module')

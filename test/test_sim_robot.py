@@ -6,8 +6,8 @@ import pytest
 
 from nao_sim_bridge.sim_config import SimConfig
 from nao_sim_bridge.sim_robot import SimRobot, standing_posture
-from nao_walk.robot_model import JOINT_NAMES
-from nao_walk.transforms import quaternion_to_matrix
+from nao_walk.description.robot_model import JOINT_NAMES
+from nao_walk.description.transforms import quaternion_to_matrix
 
 HEAD = JOINT_NAMES.index('HeadYaw')
 

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from nao_walk.speed_controller import (PhaseVelocityMean, SpeedController, SpeedControllerError,
+from nao_walk.gait.speed_controller import (PhaseVelocityMean, SpeedController, SpeedControllerError,
                                        SpeedParams)
 
 

@@ -4,9 +4,9 @@ import pytest
 
 from nao_sim_bridge.sim_config import SimConfig
 from nao_sim_bridge.sim_robot import SimRobot
-from nao_walk import transforms as tf
-from nao_walk.lipm import Side
-from nao_walk.state_estimation import StateEstimator
+from nao_walk.description import transforms as tf
+from nao_walk.lipm.phase import Side
+from nao_walk.estimation.state_estimation import StateEstimator
 
 
 def _true_com_in_sole(sim, sole):
@@ -55,6 +55,6 @@ def test_bad_joint_vector_raises():
 
 
 def test_filter_prior_origin_is_the_com_target_in_double_support():
-    from nao_walk.state_estimation import filter_prior_origin
+    from nao_walk.estimation.state_estimation import filter_prior_origin
     assert filter_prior_origin(True, (0.01, -0.05), (0.02, 0.0)) == (0.01, -0.05)
     assert filter_prior_origin(False, (0.01, -0.05), (0.02, 0.0)) == (0.02, 0.0)

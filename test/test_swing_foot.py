@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from nao_walk.swing_foot import (FootPose, SwingFootError, SwingParams, blend, phase_progress,
+from nao_walk.gait.swing_foot import (FootPose, SwingFootError, SwingParams, blend, phase_progress,
                                  swing_pose)
 
 P = SwingParams(step_height_m=0.02, reach_fraction=0.8)

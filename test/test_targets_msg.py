@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 from builtin_interfaces.msg import Time
 
-from nao_walk import transforms as tf
-from nao_walk.targets_msg import NAMES, TargetsMessageError, decode, encode
+from nao_walk.description import transforms as tf
+from nao_walk.nodes.targets_msg import NAMES, TargetsMessageError, decode, encode
 
 
 def _msg():
@@ -46,7 +46,7 @@ def test_rejects_wrong_frame_names_and_nan():
 
 def test_com_and_double_support_reads_only_those():
     from builtin_interfaces.msg import Time
-    from nao_walk.targets_msg import TargetsMessageError, com_and_double_support, encode
+    from nao_walk.nodes.targets_msg import TargetsMessageError, com_and_double_support, encode
     msg = encode(Time(sec=3), 'left', (0.01, -0.05, 0.26), (0.0, 0.0), np.eye(4), (0, 0, 0),
                  0.0, (0.0, 0.0), 1.0, double_support=True)
     assert com_and_double_support(msg) == ((0.01, -0.05), True)

@@ -6,9 +6,9 @@ import math
 import numpy as np
 import pytest
 
-from nao_walk.tilt_filter import (TiltFilter, TiltFilterError, TiltFilterParams,
+from nao_walk.estimation.tilt_filter import (TiltFilter, TiltFilterError, TiltFilterParams,
                                   accelerometer_tilt, ground_rotation, project_com)
-from nao_walk.transforms import rpy_matrix
+from nao_walk.description.transforms import rpy_matrix
 
 
 def test_ground_rotation_matches_rpy_matrix():

@@ -1,10 +1,10 @@
-"""nao_walk.transforms: composition, inverse (eq. 6.9), rpy/quaternion round trips, apply."""
+"""nao_walk.description.transforms: composition, inverse (eq. 6.9), rpy/quaternion round trips, apply."""
 import math
 
 import numpy as np
 import pytest
 
-from nao_walk import transforms as tf
+from nao_walk.description import transforms as tf
 
 
 def random_transform(rng: np.random.Generator) -> np.ndarray:

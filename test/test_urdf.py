@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from nao_walk.resources import load_config
-from nao_walk.robot_model import JOINT_NAMES, RobotModel
+from nao_walk.description.resources import load_config
+from nao_walk.description.robot_model import JOINT_NAMES, RobotModel
 
 mujoco = pytest.importorskip('mujoco')
 
@@ -41,7 +41,7 @@ def test_total_mass_and_inertias_valid(robot_model):
 
 
 def test_mujoco_compiles_same_model(robot_model, mj_model):
-    from nao_walk.mujoco_spec import body_inertia_matrix
+    from nao_walk.description.mujoco_spec import body_inertia_matrix
     assert mj_model.nbody == len(robot_model.links) + 1          # + world
     assert mj_model.njnt == 26 and mj_model.nq == 26
     assert abs(mj_model.body_mass.sum() - robot_model.total_mass) < 1e-12
@@ -64,7 +64,7 @@ def test_mujoco_compiles_same_model(robot_model, mj_model):
 
 
 def test_floating_base_adds_free_joint():
-    from nao_walk.mujoco_spec import FREE_JOINT, mujoco_urdf_text, spec_from_urdf
+    from nao_walk.description.mujoco_spec import FREE_JOINT, mujoco_urdf_text, spec_from_urdf
     model = spec_from_urdf(floating_base=True).compile()
     assert model.nq == 33 and model.nv == 32
     assert model.jnt_type[model.joint(FREE_JOINT).id] == mujoco.mjtJoint.mjJNT_FREE
@@ -209,8 +209,8 @@ def test_urdf_matches_facts(robot_model, facts_path):
 
 
 def test_model_info_demo_prints_real_summary(capsys, tmp_path):
-    # nao_walk.model_info (the `make demo` entry point); lives here until it gets its own file.
-    from nao_walk import model_info
+    # nao_walk.tools.model_info (the `make demo` entry point); lives here until it gets its own file.
+    from nao_walk.tools import model_info
     png = tmp_path / 'info.png'
     assert model_info.main(['--png', str(png)]) == 0
     out = capsys.readouterr().out

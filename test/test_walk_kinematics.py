@@ -2,9 +2,9 @@
 import numpy as np
 import pytest
 
-from nao_walk import transforms as tf
-from nao_walk.robot_model import JOINT_NAMES
-from nao_walk.walk_kinematics import WalkKinematics, apply_torso_lean
+from nao_walk.description import transforms as tf
+from nao_walk.description.robot_model import JOINT_NAMES
+from nao_walk.kinematics.walk_kinematics import WalkKinematics, apply_torso_lean
 
 I = {n: i for i, n in enumerate(JOINT_NAMES)}
 

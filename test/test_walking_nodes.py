@@ -13,7 +13,7 @@ import time
 
 import pytest
 
-from nao_walk.resources import load_config
+from nao_walk.description.resources import load_config
 from walking_graph import WalkingGraph
 
 WALK = load_config('walk')

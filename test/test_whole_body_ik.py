@@ -2,9 +2,9 @@
 import numpy as np
 import pytest
 
-from nao_walk import transforms as tf
-from nao_walk.whole_body_ik import BodyTargets, WholeBodyIk, WholeBodyIkError
-from nao_walk.walk_kinematics import standing_posture
+from nao_walk.description import transforms as tf
+from nao_walk.kinematics.whole_body_ik import BodyTargets, WholeBodyIk, WholeBodyIkError
+from nao_walk.kinematics.walk_kinematics import standing_posture
 
 
 @pytest.fixture(scope='module')

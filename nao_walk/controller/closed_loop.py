@@ -1,0 +1,140 @@
+"""The whole walking controller in one process, in lockstep with the simulated NAO.
+
+The same core objects that the nodes wrap (state estimator, walking engine with its LIPM,
+whole-body IK) are chained per DCM cycle exactly as the node graph chains them over topics:
+
+    sensors(k) → StateEstimator → PendulumModel (LIPM) → WalkingEngine (gait, swing foot,
+               PI tilt) → WholeBodyIk → joint command stamped t_k → SimRobot.step()
+
+(:class:`nao_walk.controller.walker.Walker` chains model and engine; the engine's gait command reaches
+the model one cycle later, as over /walk/gait_command.)
+
+Used for fast, deterministic tests and parameter sweeps (bench/), and as the reference the node
+graph is compared with. No rclpy here.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from nao_walk.estimation.fall_detector import FallDetector
+from nao_walk.gait.engine import GaitState, WalkTargets
+from nao_walk.estimation.state_estimation import Estimate, StateEstimator, filter_prior_origin
+from nao_walk.controller.walk_config import WalkConfig
+from nao_walk.controller.ik_targets import SIDE_NAME, swing_matrix, torso_rpy
+from nao_walk.kinematics.walk_kinematics import WalkKinematics
+from nao_walk.controller.walker import Walker
+
+Array = NDArray[np.float64]
+@dataclass
+class ControllerOutput:
+    q: Array
+    stiffness: float
+    estimate: Estimate
+    targets: WalkTargets
+    com_error_m: float
+
+
+class WalkController:
+    """Estimator + walking engine + whole-body IK for one robot (see module docstring)."""
+
+    def __init__(self, config: WalkConfig | None = None, posture: Array | None = None) -> None:
+        self.config = config if config is not None else WalkConfig.load()
+        c = self.config
+        self.estimator = StateEstimator(tilt_params=c.tilt, com_params=c.com_filter,
+                                        support_params=c.support)
+        self.walker = Walker(c.lipm, c.gait, c.swing, c.speed, c.model)
+        self.kinematics = WalkKinematics(self.estimator.kin, iterations=c.ik_iterations,
+                                         tolerance_m=c.ik_tolerance_m, posture=posture)
+        self.fall = FallDetector()
+        self.last: ControllerOutput | None = None
+
+    def _filter_origin(self) -> tuple[float, float] | None:
+        """CoM-filter prior origin from the previous cycle's targets (None before the first)."""
+        if self.last is None:
+            return None
+        tg = self.last.targets
+        return filter_prior_origin(tg.double_support, tg.com[:2], tg.origin)
+
+    def step(self, t: float, q_meas: Array, gyro: Array, accel: Array | None, fsr: Array,
+             fallen: bool = False) -> ControllerOutput:
+        """One cycle at sensor time ``t`` [s]; falls are detected from the accelerometer
+        (``fallen`` forces one, e.g. for tests)."""
+        dt = 0.01 if self.last is None else t - self.last.targets.t
+        if accel is not None:
+            fallen = self.fall.update(accel, dt) or fallen
+        support = self.walker.support
+        origin = self._filter_origin()
+        est = self.estimator.update(t, q_meas, gyro, accel, fsr, support, origin)
+        targets = self.walker.update(t, est.com, est.support, fallen=fallen)
+        q = self.kinematics.solve(SIDE_NAME[targets.support], targets.com, swing_matrix(targets),
+                                  torso_rpy(targets), targets.torso_pitch, targets.arm_swing)
+        out = ControllerOutput(q, targets.stiffness, est, targets,
+                               self.kinematics.last.com_error_m)
+        self.last = out
+        return out
+
+
+@dataclass
+class RunLog:
+    """Per-cycle records of a closed-loop run (numpy arrays after :meth:`finish`)."""
+
+    t: list = field(default_factory=list)
+    torso: list = field(default_factory=list)      # world x, y, z, yaw
+    com_world: list = field(default_factory=list)
+    com_est: list = field(default_factory=list)    # filtered x, y, vx, vy (support frame)
+    com_target: list = field(default_factory=list)
+    origin: list = field(default_factory=list)
+    support: list = field(default_factory=list)
+    state: list = field(default_factory=list)
+    t_e: list = field(default_factory=list)
+    phase_time: list = field(default_factory=list)
+    step_x: list = field(default_factory=list)
+    torso_pitch: list = field(default_factory=list)
+    fallen: bool = False
+    fall_time_s: float | None = None
+
+
+def run(sim, controller: WalkController, duration_s: float, schedule=None,
+        log: RunLog | None = None) -> RunLog:
+    """Run ``duration_s`` of simulated time. ``schedule(t, sim, controller)`` is called each
+    cycle before the controller (commands, pushes)."""
+    log = log if log is not None else RunLog()
+    n = int(round(duration_s / sim.config.dcm_cycle_s))
+    for _ in range(n):
+        s = sim.sensors
+        t = s.stamp_s
+        if schedule is not None:
+            schedule(t, sim, controller)
+        out = controller.step(t, s.joint_position, s.gyro, s.accel, s.fsr)
+        sim.step(out.q, out.stiffness)
+        gt = sim.ground_truth()
+        tg = out.targets
+        log.t.append(t)
+        log.torso.append((gt.torso_position[0], gt.torso_position[1], gt.torso_position[2],
+                          _yaw(gt.torso_quat_wxyz)))
+        log.com_world.append(tuple(gt.com))
+        c = out.estimate.com
+        log.com_est.append((c.x, c.y, c.vx, c.vy))
+        log.com_target.append(tg.com[:2])
+        log.origin.append(tg.origin)
+        log.support.append(int(tg.support))
+        log.state.append(tg.state.value)
+        log.t_e.append(tg.t_e)
+        log.phase_time.append(tg.phase_time)
+        log.step_x.append(tg.step.x)
+        log.torso_pitch.append(tg.torso_pitch)
+        if sim.fallen and not log.fallen:
+            log.fallen, log.fall_time_s = True, t
+    return log
+
+
+def _yaw(q_wxyz) -> float:
+    w, x, y, z = q_wxyz
+    return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+
+
+__all__ = ['WalkController', 'RunLog', 'run', 'GaitState']

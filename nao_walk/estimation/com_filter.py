@@ -1,0 +1,277 @@
+"""CoM Kalman filter per axis (thesis 8.2 'Messung des Schwerpunktes', eq. 8.10-8.15).
+
+State ``mu = [x, x']`` [m, m/s] of the CoM ground projection in the support-foot ground frame
+(origin below the support ankle, x forward, y left); measurement: the projected CoM position
+(eq. 8.9). One cycle with time step ``dt`` [s]::
+
+    prior   mu'  = [x_e, x'_e]          x_e = r + x(t_i)   (model prediction, eq. 8.10)
+            P'   = A P A^T + Q           (8.12)
+    gain    K    = P' C^T (C P' C^T + R)^-1,  C = [1 0]     (8.13)
+    update  mu   = mu' + K (x_m - x_e)   (8.11, 8.14)
+            P    = P' - K C P'           (8.15)
+
+The thesis takes the prior mean from the pendulum model, which is re-fitted to the filtered
+state every cycle, so the model prediction equals the exact LIPM flow of the previous filtered
+state about the current origin ``r`` (``x'' = k^2 (x - r)``): that is ``model='lipm'``
+(default). ``model='cv'`` uses constant velocity. The covariance is propagated with the LIPM
+transition (``covariance='lipm'``, default) or with the thesis' ``A = [[1, dt], [0, 1]]``
+(``covariance='cv'``). ``Q = diag(q_pos, q_vel) * dt / 0.01`` (values per 10 ms cycle).
+A caller may instead pass an external model prior (``prior=(x_e, x'_e)``) as in eq. 8.10.
+
+Thesis gap found here: the thesis predicts the mean with the (unstable, rate k) pendulum but the
+covariance with the constant-velocity ``A``; P then under-states the growth of the estimation
+error, the gain is too small, and the error mode ``e^{k t}`` is not stabilised for small Q. In
+the ideal-LIPM closed loop (test_gait) the ``cv`` covariance diverged with Q small enough to
+filter 3-5 mm noise, the consistent ``lipm`` covariance did not.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from nao_walk.lipm.phase import ComState, Side, Step, to_next_frame
+from nao_walk.estimation.odometry import planar_step
+from nao_walk.estimation.support_foot import SupportFootDetector, SupportParams
+from nao_walk.estimation.tilt_filter import TiltFilter, TiltFilterParams, ground_rotation, project_com
+
+
+class ComFilterError(ValueError):
+    """Invalid filter configuration."""
+
+
+@dataclass(frozen=True)
+class ComFilterParams:
+    """Noise and model settings (``config/walk.yaml`` section ``com_filter``)."""
+
+    q_pos_m2: float = 1e-7          # process noise on position per 10 ms [m^2]
+    q_vel_m2ps2: float = 1e-5       # process noise on velocity per 10 ms [m^2/s^2]
+    r_pos_m2: float = 2.5e-5        # measurement noise (5 mm std) [m^2]
+    init_pos_var_m2: float = 1e-4
+    init_vel_var_m2ps2: float = 1e-2
+    com_height_m: float = 0.26
+    gravity_mps2: float = 9.81
+    model: str = 'lipm'             # 'lipm' | 'cv'
+    covariance: str = 'lipm'        # 'lipm' (consistent) | 'cv' (thesis A)
+
+    def __post_init__(self) -> None:
+        nums = (self.q_pos_m2, self.q_vel_m2ps2, self.r_pos_m2, self.init_pos_var_m2,
+                self.init_vel_var_m2ps2, self.com_height_m, self.gravity_mps2)
+        if not all(math.isfinite(v) for v in nums) or min(nums) < 0 or self.r_pos_m2 <= 0:
+            raise ComFilterError('noise values must be finite, >= 0 (R > 0)')
+        if self.com_height_m <= 0 or self.gravity_mps2 <= 0:
+            raise ComFilterError('com_height_m and gravity_mps2 must be > 0')
+        if self.model not in ('lipm', 'cv') or self.covariance not in ('lipm', 'cv'):
+            raise ComFilterError("model / covariance must be 'lipm' or 'cv'")
+
+    @property
+    def k(self) -> float:
+        return math.sqrt(self.gravity_mps2 / self.com_height_m)
+
+    @classmethod
+    def from_dict(cls, cfg: dict) -> 'ComFilterParams':
+        out = {}
+        for key, val in cfg.items():
+            if key in cls.__dataclass_fields__:
+                out[key] = val if key in ('model', 'covariance') else float(val)
+        return cls(**out)
+
+
+def lipm_transition(k: float, dt: float) -> NDArray[np.float64]:
+    """Transition of ``[x - r, x']`` over ``dt``: ``[[cosh, sinh/k], [k sinh, cosh]]``."""
+    c, s = math.cosh(k * dt), math.sinh(k * dt)
+    return np.array([[c, s / k], [k * s, c]])
+
+
+class ComKalman1D:
+    """Position/velocity Kalman filter of one axis (eq. 8.10-8.15)."""
+
+    C = np.array([[1.0, 0.0]])
+
+    def __init__(self, params: ComFilterParams, x: float = 0.0, v: float = 0.0) -> None:
+        self.params = params
+        self.mu = np.array([x, v], dtype=float)
+        self.P = np.diag([params.init_pos_var_m2, params.init_vel_var_m2ps2])
+        self.last_innovation = 0.0
+
+    def reset(self, x: float, v: float = 0.0) -> None:
+        """Restart at ``(x, v)`` with the initial covariance."""
+        self.__init__(self.params, x, v)
+
+    def shift(self, offset: float) -> None:
+        """Re-origin: position minus ``offset`` (new frame), covariance unchanged."""
+        self.mu[0] -= offset
+
+    def predict(self, dt: float, origin: float = 0.0,
+                prior: tuple[float, float] | None = None) -> None:
+        """Prior mean (LIPM flow about ``origin``, CV, or an external model prior) and P'."""
+        if not (math.isfinite(dt) and dt > 0):
+            return
+        p = self.params
+        lip = lipm_transition(p.k, dt)
+        if prior is not None and all(math.isfinite(v) for v in prior):
+            self.mu = np.array(prior, dtype=float)
+        elif p.model == 'lipm' and math.isfinite(origin):
+            rel = lip @ np.array([self.mu[0] - origin, self.mu[1]])
+            self.mu = np.array([rel[0] + origin, rel[1]])
+        else:
+            self.mu = np.array([self.mu[0] + dt * self.mu[1], self.mu[1]])
+        a = lip if p.covariance == 'lipm' else np.array([[1.0, dt], [0.0, 1.0]])
+        q = np.diag([p.q_pos_m2, p.q_vel_m2ps2]) * (dt / 0.01)
+        self.P = a @ self.P @ a.T + q
+
+    def update(self, measured: float) -> bool:
+        """Measurement update with a projected CoM position [m]; False if not finite."""
+        if not math.isfinite(measured):
+            return False
+        c = self.C
+        s = float(self.P[0, 0]) + self.params.r_pos_m2
+        gain = (self.P @ c.T) / s
+        self.last_innovation = measured - self.mu[0]
+        self.mu = self.mu + gain[:, 0] * self.last_innovation
+        self.P = self.P - gain @ c @ self.P
+        self.P = 0.5 * (self.P + self.P.T)
+        return True
+
+    @property
+    def x(self) -> float:
+        return float(self.mu[0])
+
+    @property
+    def v(self) -> float:
+        return float(self.mu[1])
+
+
+class ComFilter:
+    """Both ground axes; positions in the support-foot ground frame of the current support."""
+
+    def __init__(self, params: ComFilterParams | None = None) -> None:
+        self.params = params or ComFilterParams()
+        self.fx = ComKalman1D(self.params)
+        self.fy = ComKalman1D(self.params)
+        self.initialised = False
+
+    def reset(self, state: ComState) -> None:
+        self.fx.reset(state.x, state.vx)
+        self.fy.reset(state.y, state.vy)
+        self.initialised = state.is_finite()
+
+    def step(self, measured_xy: tuple[float, float], dt: float,
+             origin_xy: tuple[float, float] | None = (0.0, 0.0)) -> ComState:
+        """One cycle; the first finite measurement initialises the filter at rest.
+
+        Non-finite measurements skip the update (prediction only); ``dt <= 0`` or NaN skips
+        the prediction. ``origin_xy`` is the current pendulum origin (LIPM prediction);
+        ``None`` (double support: no pendulum) predicts with constant velocity.
+        """
+        mx, my = (float(v) for v in measured_xy)
+        if not self.initialised:
+            if math.isfinite(mx) and math.isfinite(my):
+                self.reset(ComState(mx, my, 0.0, 0.0))
+            return self.state
+        if origin_xy is None:
+            for f in (self.fx, self.fy):
+                f.predict(dt, prior=(f.x + dt * f.v, f.v))
+        else:
+            self.fx.predict(dt, origin_xy[0])
+            self.fy.predict(dt, origin_xy[1])
+        self.fx.update(mx)
+        self.fy.update(my)
+        return self.state
+
+    def reframe(self, step: Step) -> None:
+        """Support switch: express the state in the new support frame (``step`` = pose of the
+        new support sole in the old frame). Means are rotated exactly; the per-axis
+        covariances are kept (they are equal per axis for equal Q/R, so rotation-invariant)."""
+        new = to_next_frame(step, self.state)
+        self.fx.mu[:] = (new.x, new.vx)
+        self.fy.mu[:] = (new.y, new.vy)
+
+    @property
+    def state(self) -> ComState:
+        return ComState(self.fx.x, self.fy.x, self.fx.v, self.fy.v)
+
+
+# --- estimation pipeline (thesis 8.2 'Messung des Schwerpunktes') ---------------------------
+
+@dataclass(frozen=True)
+class ComEstimate:
+    """Output of :class:`ComEstimator` for one cycle (frames: support-foot ground frame)."""
+
+    support: Side
+    contact: str                      # support_foot.Contact value
+    state: ComState                   # filtered CoM projection and velocity [m, m/s]
+    measured_xy: tuple[float, float]  # projected, unfiltered CoM (eq. 8.9) [m]
+    com_height_m: float               # CoM above the support sole [m]
+    roll: float                       # filtered torso roll / pitch w.r.t. the ground [rad]
+    pitch: float
+    switched: bool                    # support foot changed in this cycle
+    step: Step | None                 # measured new-sole pose in the old sole frame
+
+
+class ComEstimator:
+    """Support foot (FSR + gait phase), torso tilt Kalman, projection (eq. 8.9) and the CoM
+    Kalman filter in one per-cycle call. Kinematics stay with the caller: pass the CoM and both
+    sole transforms in torso (``base_link``) coordinates from forward kinematics.
+
+    Per cycle: support <- FSRs; FK tilt = rpy of ``R_sole_torso = R_torso_sole^T`` (support sole
+    assumed flat); tilt filter (gyro as input); ``R_ground_torso = Rz(yaw_fk) Ry(pitch) Rx(roll)``;
+    ``p = R_ground_torso (c - s)`` (:func:`tilt_filter.project_com`); on a support change the
+    filter is re-framed by the *measured* step (:func:`odometry.planar_step`); then
+    :meth:`ComFilter.step` with the pendulum origin (``None`` in double support).
+    """
+
+    def __init__(self, filter_params: ComFilterParams | None = None,
+                 tilt_params: TiltFilterParams | None = None,
+                 support_params: SupportParams | None = None,
+                 fsr_positions: ArrayLike | None = None) -> None:
+        self.filter = ComFilter(filter_params)
+        self.tilt = TiltFilter(tilt_params)
+        self.support = SupportFootDetector(support_params, fsr_positions)
+        self.frame_side: Side | None = None
+
+    def update(self, dt: float, com_in_torso: ArrayLike, T_torso_lsole: ArrayLike,
+               T_torso_rsole: ArrayLike, gyro: ArrayLike, fsr: ArrayLike,
+               gait_side: Side | None = None, origin_xy: tuple[float, float] | None = None,
+               accel: ArrayLike | None = None, frame: str = 'fsr') -> ComEstimate:
+        """One cycle. ``com_in_torso`` (3,) [m], sole transforms 4x4 in torso coordinates,
+        ``gyro`` (3,) [rad/s], ``fsr`` (8,) [N] in :data:`support_foot.FSR_NAMES` order,
+        ``gait_side`` = the walking engine's support side, ``origin_xy`` = the pendulum origin
+        (None in double support). NaN/inf in any input skips that correction, never raises.
+
+        ``frame`` chooses the support foot whose ground frame the estimate is expressed in:
+        'fsr' (the FSR detector's hysteresis winner) or 'gait' (``gait_side``, so estimate,
+        pendulum origin and walking engine always share one frame; the FSR support is still
+        reported in ``contact``)."""
+        sup = self.support.update(fsr, gait_side)
+        side = gait_side if frame == 'gait' and gait_side is not None else sup.support
+        prev = self.frame_side if self.frame_side is not None else side
+        self.frame_side = side
+        T_l = np.asarray(T_torso_lsole, float)
+        T_r = np.asarray(T_torso_rsole, float)
+        if T_l.shape != (4, 4) or T_r.shape != (4, 4):
+            T_l = T_r = np.full((4, 4), np.nan)
+        T_sup = T_l if side == Side.LEFT else T_r
+        step = None
+        if side != prev:
+            step = planar_step(T_l if prev == Side.LEFT else T_r, T_sup)
+            if all(math.isfinite(v) for v in (step.x, step.y, step.theta)) and self.filter.initialised:
+                self.filter.reframe(step)
+        fk = [float('nan'), float('nan')]
+        yaw = 0.0
+        if np.all(np.isfinite(T_sup)):
+            r_st = T_sup[:3, :3].T                # torso orientation in the sole frame
+            fk = [math.atan2(r_st[2, 1], r_st[2, 2]),
+                  math.atan2(-r_st[2, 0], math.hypot(r_st[0, 0], r_st[1, 0]))]
+            yaw = math.atan2(r_st[1, 0], r_st[0, 0])
+        roll, pitch = self.tilt.step(gyro, fk, dt, accel)
+        com = np.asarray(com_in_torso, float).ravel()
+        if com.size == 3 and np.all(np.isfinite(T_sup)):
+            p = project_com(com, ground_rotation(roll, pitch, yaw), T_sup[:3, 3])
+        else:
+            p = np.full(3, np.nan)
+        state = self.filter.step((float(p[0]), float(p[1])), dt, origin_xy)
+        return ComEstimate(side, sup.contact.value, state, (float(p[0]), float(p[1])),
+                           float(p[2]), roll, pitch, side != prev, step)

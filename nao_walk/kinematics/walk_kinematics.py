@@ -1,0 +1,64 @@
+"""The kinematics node's core: walking targets → 26 joint angles for one cycle.
+
+Wraps :class:`~nao_walk.kinematics.whole_body_ik.WholeBodyIk` (CoM iteration, support leg first) and adds
+what the walking engine asks for on top of the legs: arm swing on the ShoulderPitch joints of
+the standing posture, and the speed controller's torso lean, applied *after* the IK through both
+HipPitch joints (thesis 8.2 'Laufgeschwindigkeit': the real CoM then leans ahead of the model
+CoM, the adaptive update sees the robot fall forward faster and lengthens the steps; inside the
+IK the CoM iteration would cancel the lean). Positive lean = torso forward = HipPitch more
+negative. The next cycle's iteration starts from the previous IK result, not from the leaned
+angles nor the measurement.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from nao_walk.kinematics.body import Kinematics
+from nao_walk.description.resources import load_config
+from nao_walk.description.robot_model import JOINT_NAMES
+from nao_walk.kinematics.whole_body_ik import BodyTargets, WholeBodyIk, WholeBodyResult
+
+Array = NDArray[np.float64]
+_IDX = {n: i for i, n in enumerate(JOINT_NAMES)}
+LEG_PREFIXES = ('Hip', 'Knee', 'Ankle')
+
+
+def standing_posture() -> Array:
+    """26 angles [rad] of ``config/robot.yaml`` standing_posture (JOINT_NAMES order)."""
+    joints = load_config('robot')['standing_posture']['joints_rad']
+    return np.array([float(joints[n]) for n in JOINT_NAMES])
+
+
+def apply_torso_lean(q: Array, pitch_rad: float) -> Array:
+    """``q`` with ``pitch_rad`` [rad] subtracted from both HipPitch joints (a copy)."""
+    out = q.copy()
+    out[_IDX['LHipPitch']] -= pitch_rad
+    out[_IDX['RHipPitch']] -= pitch_rad
+    return out
+
+
+class WalkKinematics:
+    """Per-cycle IK state: the previous solution seeds the CoM iteration."""
+
+    def __init__(self, kinematics: Kinematics | None = None, iterations: int = 3,
+                 tolerance_m: float = 1e-4, posture: Array | None = None) -> None:
+        self.ik = WholeBodyIk(kinematics, iterations=iterations, tolerance_m=tolerance_m)
+        self.posture = standing_posture() if posture is None else np.asarray(posture, float)
+        self.arm_base = {n: float(self.posture[_IDX[n]]) for n in JOINT_NAMES
+                         if not n[1:].startswith(LEG_PREFIXES)}
+        self.q_ik = self.posture.copy()
+        self.last: WholeBodyResult | None = None
+
+    def solve(self, support: str, com, swing_sole: Array, torso_rpy=(0.0, 0.0, 0.0),
+              lean_rad: float = 0.0, arm_swing=(0.0, 0.0)) -> Array:
+        """Joint command (26) for one cycle; raises WholeBodyIkError on malformed targets."""
+        arms = dict(self.arm_base)
+        arms['LShoulderPitch'] += float(arm_swing[0])
+        arms['RShoulderPitch'] += float(arm_swing[1])
+        targets = BodyTargets(support=support, com_m=tuple(float(v) for v in com),
+                              swing_sole=swing_sole, torso_rpy_rad=tuple(torso_rpy),
+                              arm_angles=arms)
+        self.last = self.ik.solve(targets, self.q_ik)
+        self.q_ik = self.last.q
+        return apply_torso_lean(self.last.q, lean_rad)

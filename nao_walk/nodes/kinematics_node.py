@@ -1,0 +1,81 @@
+"""``kinematics``: /walk/targets → /joint_commands with the CoM-iterated IK.
+
+For each /walk/targets message (layout in :mod:`nao_walk.nodes.targets_msg`) it runs
+:class:`nao_walk.kinematics.walk_kinematics.WalkKinematics` (support leg first for the shared HipYawPitch,
+FK/CoM iteration until the CoM error < ``ik_tolerance_m``, at most ``ik_iterations``) and
+publishes:
+
+- /joint_commands (trajectory_msgs/JointTrajectory): the 26 NAO joints, one point at
+  time_from_start = 0 (= "now", then the DCM dead time), ``header.stamp`` = the stamp of the
+  targets (= of the sensor cycle they answer, so the lockstep bridge can match it),
+  ``header.frame_id`` '' (= DCM ClearAfter);
+- /joint_stiffness (JointTrajectory, positions = stiffness 0..1) when the requested stiffness
+  changes;
+- /walk/ik_com_error (std_msgs/Float64): remaining CoM error of the iteration [m].
+
+Malformed targets or an IK failure never crash the node: the previous command is repeated with
+the new stamp (the bridge keeps holding the posture) and the reason is logged.
+"""
+from __future__ import annotations
+
+from builtin_interfaces.msg import Duration
+from rclpy.node import Node
+from std_msgs.msg import Float64
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint, MultiDOFJointTrajectory
+
+from nao_walk.description.robot_model import JOINT_NAMES
+from nao_walk.nodes.ros_io import CONTROL_QOS, spin_node, walk_config_parameters
+from nao_walk.nodes.targets_msg import TargetsMessageError, decode
+from nao_walk.kinematics.walk_kinematics import WalkKinematics
+from nao_walk.kinematics.whole_body_ik import WholeBodyIkError
+
+
+class KinematicsNode(Node):
+    def __init__(self) -> None:
+        super().__init__('kinematics')
+        cfg = walk_config_parameters(self, ('kinematics',))
+        self.core = WalkKinematics(iterations=cfg.ik_iterations, tolerance_m=cfg.ik_tolerance_m)
+        self.q_last = self.core.posture.copy()
+        self.stiffness: float | None = None
+        self.errors = 0
+        self.pub_cmd = self.create_publisher(JointTrajectory, '/joint_commands', CONTROL_QOS)
+        self.pub_stiff = self.create_publisher(JointTrajectory, '/joint_stiffness', CONTROL_QOS)
+        self.pub_err = self.create_publisher(Float64, '/walk/ik_com_error', CONTROL_QOS)
+        self.create_subscription(MultiDOFJointTrajectory, '/walk/targets', self._on_targets,
+                                 CONTROL_QOS)
+
+    def _on_targets(self, msg: MultiDOFJointTrajectory) -> None:
+        stiffness = None
+        try:
+            tg = decode(msg)
+            self.q_last = self.core.solve(tg.support, tg.com, tg.swing_sole, tg.torso_rpy,
+                                          tg.hip_pitch_lean, tg.arm_swing)
+            stiffness = tg.stiffness
+        except (TargetsMessageError, WholeBodyIkError, ValueError) as exc:
+            self.errors += 1
+            self.get_logger().warning(f'targets rejected, holding the last command: {exc}',
+                                      throttle_duration_sec=2.0)
+        self._send(msg.header.stamp, self.q_last)      # first: the bridge waits for it
+        if stiffness is not None:
+            self.pub_err.publish(Float64(data=float(self.core.last.com_error_m)))
+        if stiffness is not None and stiffness != self.stiffness:
+            self.stiffness = stiffness
+            self._send(msg.header.stamp, [stiffness] * len(JOINT_NAMES), self.pub_stiff)
+
+    def _send(self, stamp, values, publisher=None) -> None:
+        out = JointTrajectory()
+        out.header.stamp = stamp
+        out.joint_names = list(JOINT_NAMES)
+        point = JointTrajectoryPoint()
+        point.positions = [float(v) for v in values]
+        point.time_from_start = Duration(sec=0, nanosec=0)
+        out.points = [point]
+        (publisher or self.pub_cmd).publish(out)
+
+
+def main(args=None) -> int:
+    return spin_node(KinematicsNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

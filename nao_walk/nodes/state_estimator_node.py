@@ -1,0 +1,202 @@
+"""``state_estimator``: sensors → torso tilt, filtered CoM state, support foot, odometry.
+
+Subscribes /joint_states, /imu, /fsr (one set per DCM cycle, matched by stamp), /walk/lipm
+(support side and pendulum origin planned by ``lipm_model``) and /walk/targets (in double
+support the CoM target is the static ZMP). The CoM filter's model prior is the pendulum origin
+in single support and the CoM target in double support, both from the previous cycle (as in
+:class:`nao_walk.controller.closed_loop.WalkController`). When all three sensor messages of a cycle are in
+and the /walk/lipm and /walk/targets answering the previous cycle have arrived
+(:class:`nao_walk.nodes.cycle_gate.CycleGate`: repeatable lockstep runs on a loaded machine; ungated
+while they do not arrive), it runs :class:`nao_walk.estimation.state_estimation.StateEstimator` and
+publishes, stamped with the sensor stamp:
+
+- /walk/com_state (nav_msgs/Odometry): header.frame_id = support sole ('l_sole'/'r_sole',
+  its ground frame); pose.position = filtered CoM projection (x, y) and CoM height z [m];
+  pose.orientation = torso orientation relative to that ground frame; twist.linear = CoM
+  velocity (vx, vy) [m/s]; child_frame_id 'com'.
+- /walk/support_foot (std_msgs/Int8): support foot from the FSRs with hysteresis and the gait
+  hint (+1 left, −1 right; with both feet in contact the hysteresis winner; 2 = no contact).
+  /walk/com_state is expressed in this foot's ground frame.
+- /walk/torso (sensor_msgs/Imu): torso orientation relative to the ground (filtered roll/pitch,
+  yaw from FK), angular_velocity = gyro, linear_acceleration = accelerometer.
+- /odom (nav_msgs/Odometry, frame 'odom', child 'base_footprint'): footstep odometry.
+"""
+from __future__ import annotations
+
+import numpy as np
+from geometry_msgs.msg import Quaternion
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from sensor_msgs.msg import Imu, JointState
+from std_msgs.msg import Float64MultiArray, Int8
+from trajectory_msgs.msg import MultiDOFJointTrajectory
+
+from nao_walk.interfaces import topics as wt
+from nao_walk.description import transforms as tf
+from nao_walk.nodes.cycle_gate import CycleGate
+from nao_walk.nodes.lipm_msg import LipmMessageError, unpack as unpack_lipm
+from nao_walk.nodes.targets_msg import TargetsMessageError, com_and_double_support
+from nao_walk.lipm.phase import Side
+from nao_walk.estimation.odometry import FootstepOdometry, yaw_to_quaternion
+from nao_walk.description.robot_model import JOINT_NAMES
+from nao_walk.nodes.ros_io import (CONTROL_QOS, spin_node, stamp_ns, stamp_s,
+                              walk_config_parameters)
+from nao_walk.estimation.state_estimation import StateEstimator, filter_prior_origin
+from nao_walk.estimation.support_foot import FSR_NAMES, Contact
+
+SOLE_FRAME = {Side.LEFT: 'l_sole', Side.RIGHT: 'r_sole'}
+
+
+def _quat(rpy) -> Quaternion:
+    w, x, y, z = tf.quaternion_wxyz(tf.rpy_matrix(rpy))
+    return Quaternion(w=float(w), x=float(x), y=float(y), z=float(z))
+
+
+class StateEstimatorNode(Node):
+    def __init__(self) -> None:
+        super().__init__('state_estimator')
+        cfg = walk_config_parameters(self, ('tilt_filter', 'com_filter', 'support', 'lipm'))
+        self.estimator = StateEstimator(tilt_params=cfg.tilt, com_params=cfg.com_filter,
+                                        support_params=cfg.support)
+        self.odometry = FootstepOdometry(cfg.lipm.foot_separation_m)
+        self.gait_support = Side.LEFT
+        self._lipm_origin: tuple[float, float] | None = None
+        self._double: tuple[bool, tuple[float, float]] | None = None   # from /walk/targets
+        self._answered = {'lipm': -1, 'targets': -1}                   # stamps [ns]
+        self._joint_index: dict[str, int] | None = None
+        self._pending: dict[int, dict[str, object]] = {}
+        self.gate: CycleGate[tuple[object, dict]] = CycleGate()
+        self.rejected = 0
+        self.pub_com = self.create_publisher(Odometry, wt.COM_STATE, CONTROL_QOS)
+        self.pub_support = self.create_publisher(Int8, wt.SUPPORT_FOOT, CONTROL_QOS)
+        self.pub_torso = self.create_publisher(Imu, '/walk/torso', CONTROL_QOS)
+        self.pub_odom = self.create_publisher(Odometry, '/odom', CONTROL_QOS)
+        self.create_subscription(JointState, '/joint_states', self._on_joints, CONTROL_QOS)
+        self.create_subscription(Imu, '/imu', self._on_imu, CONTROL_QOS)
+        self.create_subscription(JointState, '/fsr', self._on_fsr, CONTROL_QOS)
+        self.create_subscription(Float64MultiArray, wt.LIPM, self._on_lipm, CONTROL_QOS)
+        self.create_subscription(MultiDOFJointTrajectory, '/walk/targets', self._on_targets,
+                                 CONTROL_QOS)
+
+    # ------------------------------------------------------------------ inputs
+    def _collect(self, stamp, key: str, value) -> None:
+        ns = stamp_ns(stamp)
+        entry = self._pending.setdefault(ns, {})
+        entry[key] = value
+        if len(entry) == 3:
+            del self._pending[ns]
+            for old in [k for k in self._pending if k < ns]:
+                del self._pending[old]     # incomplete older cycles: never completed
+            for item in self.gate.offer(ns, (stamp, entry)):
+                self._process(*item)
+        elif len(self._pending) > 20:
+            self._pending.pop(min(self._pending))
+
+    def _on_joints(self, msg: JointState) -> None:
+        if self._joint_index is None or len(self._joint_index) != len(msg.name):
+            self._joint_index = {n: i for i, n in enumerate(msg.name)}
+        try:
+            q = np.array([msg.position[self._joint_index[n]] for n in JOINT_NAMES])
+        except (KeyError, IndexError):
+            self._reject('joint_states without all NAO joints')
+            return
+        if not np.isfinite(q).all():
+            self._reject('non-finite joint position')
+            return
+        self._collect(msg.header.stamp, 'q', q)
+
+    def _on_imu(self, msg: Imu) -> None:
+        g, a = msg.angular_velocity, msg.linear_acceleration
+        self._collect(msg.header.stamp, 'imu', (np.array([g.x, g.y, g.z]),
+                                                np.array([a.x, a.y, a.z])))
+
+    def _on_fsr(self, msg: JointState) -> None:
+        index = {n: i for i, n in enumerate(msg.name)}
+        try:
+            f = np.array([msg.effort[index[n]] for n in FSR_NAMES])
+        except (KeyError, IndexError):
+            self._reject('fsr message without the 8 FSR cells')
+            return
+        self._collect(msg.header.stamp, 'fsr', f)
+
+    def _on_lipm(self, msg: Float64MultiArray) -> None:
+        try:
+            out, answered = unpack_lipm(msg.data)
+        except LipmMessageError as exc:
+            self._reject(f'/walk/lipm: {exc}')
+            return
+        self.gait_support = out.side
+        self._lipm_origin = out.origin
+        self._feedback('lipm', answered)
+
+    def _on_targets(self, msg: MultiDOFJointTrajectory) -> None:
+        try:
+            com, double = com_and_double_support(msg)
+        except TargetsMessageError as exc:
+            self._reject(f'/walk/targets: {exc}')
+            return
+        self._double = (double, com)
+        self._feedback('targets', stamp_ns(msg.header.stamp))
+
+    def _prior_origin(self) -> tuple[float, float] | None:
+        if self._double is None or self._lipm_origin is None:
+            return None
+        return filter_prior_origin(self._double[0], self._double[1], self._lipm_origin)
+
+    def _feedback(self, source: str, answered_ns: int) -> None:
+        self._answered[source] = max(self._answered[source], answered_ns)
+        for item in self.gate.feedback(min(self._answered.values())):
+            self._process(*item)
+
+    def _reject(self, why: str) -> None:
+        self.rejected += 1
+        self.get_logger().warning(f'rejected input: {why}', throttle_duration_sec=2.0)
+
+    # ------------------------------------------------------------------ output
+    def _process(self, stamp, entry) -> None:
+        gyro, accel = entry['imu']
+        t = stamp_s(stamp)
+        est = self.estimator.update(t, entry['q'], gyro, accel, entry['fsr'], self.gait_support,
+                                    self._prior_origin())
+        if est.switched and self._last_other is not None:
+            self.odometry.set_support(est.support, self._last_other)
+        self._last_other = est.other_sole
+        com = Odometry()
+        com.header.stamp = stamp
+        com.header.frame_id = SOLE_FRAME[est.support]
+        com.child_frame_id = 'com'
+        com.pose.pose.position.x, com.pose.pose.position.y = est.com.x, est.com.y
+        com.pose.pose.position.z = est.com_height_m
+        com.pose.pose.orientation = _quat(est.torso_rpy)
+        com.twist.twist.linear.x, com.twist.twist.linear.y = est.com.vx, est.com.vy
+        self.pub_com.publish(com)
+        code = wt.SUPPORT_NONE if est.contact == Contact.NONE.value else int(est.support)
+        self.pub_support.publish(Int8(data=code))
+        imu = Imu()
+        imu.header.stamp = stamp
+        imu.header.frame_id = 'base_link'
+        imu.orientation = _quat(est.torso_rpy)
+        imu.angular_velocity.x, imu.angular_velocity.y, imu.angular_velocity.z = map(float, gyro)
+        ax, ay, az = map(float, accel)
+        imu.linear_acceleration.x, imu.linear_acceleration.y, imu.linear_acceleration.z = ax, ay, az
+        self.pub_torso.publish(imu)
+        x, y, yaw = self.odometry.robot_pose(est.com.x, est.com.y, est.torso_rpy[2])
+        odom = Odometry()
+        odom.header.stamp = stamp
+        odom.header.frame_id = 'odom'
+        odom.child_frame_id = 'base_footprint'
+        odom.pose.pose.position.x, odom.pose.pose.position.y = x, y
+        qx, qy, qz, qw = yaw_to_quaternion(yaw)
+        odom.pose.pose.orientation = Quaternion(w=qw, x=qx, y=qy, z=qz)
+        odom.twist.twist.linear.x, odom.twist.twist.linear.y = est.com.vx, est.com.vy
+        self.pub_odom.publish(odom)
+
+    _last_other = None
+
+
+def main(args=None) -> int:
+    return spin_node(StateEstimatorNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

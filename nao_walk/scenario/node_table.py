@@ -1,0 +1,28 @@
+"""The processes of the walking graph that a scenario run starts (pure data).
+
+Each entry runs ``python -m <module>``; the entry name is the ROS node name the runner waits for.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class NodeEntry:
+    """One process of the graph: ``module.main()`` run with the venv's interpreter."""
+
+    name: str                  # entry name = expected ROS node name
+    module: str
+    role: str                  # 'bridge' | 'walking' | 'logger'
+    use_sim_time: bool = True
+
+
+DEFAULT_NODES: tuple[NodeEntry, ...] = (
+    NodeEntry('sim_bridge', 'nao_sim_bridge.bridge_node', 'bridge', use_sim_time=False),
+    NodeEntry('state_estimator', 'nao_walk.nodes.state_estimator_node', 'walking'),
+    NodeEntry('lipm_model', 'nao_walk.nodes.lipm_model_node', 'walking'),
+    NodeEntry('walking_engine', 'nao_walk.nodes.walking_engine_node', 'walking'),
+    NodeEntry('kinematics', 'nao_walk.nodes.kinematics_node', 'walking'),
+    NodeEntry('nao_logger', 'nao_logger.logger_node', 'logger'),
+)
+NODE_NAMES = tuple(n.name for n in DEFAULT_NODES)

@@ -1,0 +1,218 @@
+"""The ROS node of ``nao_scenario`` (node name ``nao_scenario``): plays a scenario's timeline in
+sim time and records what the graph does.
+
+Out: /cmd_vel every ``CMD_PERIOD_S`` of sim time (driven by the ground-truth cycles, so exactly
+10 Hz at any sim speed) and at every command change; pushes on /sim/push (WrenchStamped,
+``frame_id = body@duration_s``, world-axis force [N]); the walking_engine start/stop services
+(std_srvs/Trigger); fault-injection kills through the :class:`~nao_walk.scenario.graph.Graph`;
+/goal_pose once at t = 0.
+In: /sim/ground_truth/* and /walk/* into a :class:`~nao_walk.scenario.report.Recording` with
+scenario time [s] (0 = first ground-truth cycle after the node is ``armed``).
+
+rclpy is imported lazily in :func:`make_runner_node`, so the CLI's --help and validation need no
+ROS.
+"""
+from __future__ import annotations
+
+import math
+import time
+from typing import TYPE_CHECKING
+
+from nao_walk.scenario.report import PushRecord, Recording, yaw_of_quaternion
+from nao_walk.scenario.graph import Graph
+from nao_walk.scenario.types import CmdVel, Event, Scenario, Timeline
+
+if TYPE_CHECKING:
+    from rclpy.node import Node
+
+PROGRESS_EVERY_S = 2.0  # sim time between progress lines on stdout [s]
+CMD_PERIOD_S = 0.1      # /cmd_vel every 0.1 sim s (and at every command change) [s]
+
+
+def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
+    """The runner node for ``scenario``; kill events act on ``graph`` (rclpy must be initialised).
+
+    The caller spins it, sets ``armed`` once the graph is ready and stops at ``done``; ``rec``,
+    ``executed``, ``gait_states`` and ``t0_ns`` are read for the report.
+    """
+    import rclpy  # noqa: F401
+    from geometry_msgs.msg import PointStamped, PoseStamped, Twist, WrenchStamped
+    from nav_msgs.msg import Odometry
+    from rclpy.node import Node
+    from rclpy.parameter import Parameter
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from std_msgs.msg import Bool, Float64MultiArray, String
+    from std_srvs.srv import Trigger
+    from nao_walk.interfaces import topics as wt
+
+    reliable = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+    best_effort = QoSProfile(depth=100, reliability=ReliabilityPolicy.BEST_EFFORT)
+    li = wt.LIPM_INDEX
+
+    class ScenarioRunner(Node):
+        """Thin node: timeline events -> messages; ground truth and /walk/* -> Recording."""
+
+        def __init__(self) -> None:
+            super().__init__('nao_scenario', parameter_overrides=[
+                Parameter('use_sim_time', Parameter.Type.BOOL, True)])
+            self.scenario = scenario
+            self.rec = Recording()
+            self.timeline = Timeline(scenario.events)
+            self.t0_ns: int | None = None
+            self.armed = False
+            self.t = -1.0
+            self.yaw = 0.0
+            self.fallen = False
+            self.done = False
+            self.cmd = CmdVel()
+            self.executed: list[dict] = []
+            self.gt_count = 0
+            self.last_gt_wall = time.monotonic()
+            self._last_progress = -PROGRESS_EVERY_S
+            self._progress_xy = None
+            self._next_cmd_t = 0.0
+            self.pub_cmd = self.create_publisher(Twist, wt.CMD_VEL, QoSProfile(depth=10))
+            self.pub_push = self.create_publisher(WrenchStamped, wt.PUSH, QoSProfile(depth=10))
+            self.pub_goal = self.create_publisher(PoseStamped, '/goal_pose', QoSProfile(
+                depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
+            self.clients_ = {k: self.create_client(Trigger, v)
+                             for k, v in scenario.services.items()}
+            self.create_subscription(Odometry, wt.GT_TORSO, self._on_torso, reliable)
+            self.create_subscription(Bool, wt.GT_FALLEN, self._on_fallen, reliable)
+            self.create_subscription(PointStamped, wt.GT_COM,
+                                     lambda m: self._point(self.rec.com, m), reliable)
+            self.create_subscription(PointStamped, '/sim/ground_truth/zmp',
+                                     lambda m: self._point(self.rec.zmp, m), reliable)
+            self.create_subscription(Odometry, wt.COM_STATE, self._on_com_state, best_effort)
+            self.create_subscription(Float64MultiArray, wt.LIPM, self._on_lipm, best_effort)
+            self.create_subscription(String, '/walk/gait_state', self._on_gait_state, best_effort)
+            self.gait_states: list[list] = []
+
+        def _rel(self, stamp) -> float | None:
+            if self.t0_ns is None:
+                return None
+            return (stamp.sec * 1_000_000_000 + stamp.nanosec - self.t0_ns) * 1e-9
+
+        def _point(self, store: list, msg) -> None:
+            t = self._rel(msg.header.stamp)
+            if t is not None and t >= 0 and not self.done:
+                store.append((t, msg.point.x, msg.point.y))
+
+        def _on_com_state(self, msg) -> None:
+            t = self._rel(msg.header.stamp)
+            if t is not None and t >= 0 and not self.done:
+                p = msg.pose.pose.position
+                self.rec.com_state.append((t, p.x, p.y))
+
+        def _on_lipm(self, msg) -> None:
+            d = msg.data
+            if len(d) < wt.LIPM_SIZE or self.t0_ns is None or self.done:
+                return
+            self.rec.lipm.append((self.t, d[li['origin_x']], d[li['origin_y']],
+                                  d[li['com_target_x']], d[li['com_target_y']], d[li['support']]))
+
+        def _on_gait_state(self, msg) -> None:
+            if self.t0_ns is None or self.done:
+                return
+            if not self.gait_states or self.gait_states[-1][1] != msg.data:
+                self.gait_states.append([round(max(self.t, 0.0), 3), msg.data])
+
+        def _on_fallen(self, msg) -> None:
+            # std_msgs/Bool has no stamp: it belongs to the latest torso cycle (same publish cycle)
+            self.fallen = self.fallen or bool(msg.data)
+            if self.t0_ns is not None and not self.done:
+                self.rec.fallen.append((max(self.t, 0.0), bool(msg.data)))
+
+        def _on_torso(self, msg) -> None:
+            self.gt_count += 1
+            self.last_gt_wall = time.monotonic()
+            stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+            if self.t0_ns is None:
+                if not self.armed:
+                    return
+                self.t0_ns = stamp_ns
+                self._publish_goal()
+            if self.done:
+                return
+            t = (stamp_ns - self.t0_ns) * 1e-9
+            p, q = msg.pose.pose.position, msg.pose.pose.orientation
+            self.yaw = yaw_of_quaternion(q.w, q.x, q.y, q.z)
+            self.t = t
+            self.rec.torso.append((t, p.x, p.y, p.z, self.yaw))
+            for ev in self.timeline.due(t):
+                self._execute(ev, t)
+            if t >= self._next_cmd_t - 1e-9:       # 10 Hz in sim time, exact at any sim speed
+                self._publish_cmd()
+                self._next_cmd_t = (math.floor(t / CMD_PERIOD_S + 1e-6) + 1) * CMD_PERIOD_S
+            if t - self._last_progress >= PROGRESS_EVERY_S - 1e-6:
+                self._progress(t, p.x, p.y)
+            if t >= scenario.duration_s - 1e-9:
+                self.done = True
+
+        def _progress(self, t: float, x: float, y: float) -> None:
+            start = self.rec.torso[0]
+            dist = ((x - start[1]) ** 2 + (y - start[2]) ** 2) ** 0.5
+            speed = 0.0
+            if self._progress_xy is not None and t > self._last_progress:
+                px, py = self._progress_xy
+                speed = ((x - px) ** 2 + (y - py) ** 2) ** 0.5 / (t - self._last_progress)
+            print(f'[t = {t:6.2f} s] x {x:+.3f} m  y {y:+.3f} m  distance {dist:.3f} m  '
+                  f'speed {speed:.3f} m/s  fallen {"YES" if self.fallen else "no"}', flush=True)
+            self._last_progress, self._progress_xy = t, (x, y)
+
+        def _publish_cmd(self) -> None:
+            if self.t0_ns is None or self.done:
+                return
+            msg = Twist()
+            msg.linear.x, msg.linear.y, msg.angular.z = \
+                self.cmd.vx_mps, self.cmd.vy_mps, self.cmd.wz_radps
+            self.pub_cmd.publish(msg)
+            self.rec.cmd.append((self.t, self.cmd.vx_mps, self.cmd.vy_mps, self.cmd.wz_radps))
+
+        def _publish_goal(self) -> None:
+            if scenario.goal_pose is None:
+                return
+            g = PoseStamped()
+            g.header.frame_id = 'world'
+            g.header.stamp = self.get_clock().now().to_msg()
+            g.pose.position.x, g.pose.position.y = scenario.goal_pose[0], scenario.goal_pose[1]
+            g.pose.orientation.z = math.sin(scenario.goal_pose[2] / 2)
+            g.pose.orientation.w = math.cos(scenario.goal_pose[2] / 2)
+            self.pub_goal.publish(g)
+
+        def _execute(self, ev: Event, t: float) -> None:
+            entry = {'t_s': round(t, 4), 'planned_t_s': ev.t_s, 'kind': ev.kind}
+            if ev.kind in ('cmd_vel', 'stop'):
+                self.cmd = ev.cmd_vel if ev.kind == 'cmd_vel' else CmdVel()
+                entry['cmd_vel'] = [self.cmd.vx_mps, self.cmd.vy_mps, self.cmd.wz_radps]
+                self._publish_cmd()
+            if ev.kind in ('start', 'stop'):
+                client = self.clients_[ev.kind]
+                if client.service_is_ready():
+                    client.call_async(Trigger.Request())
+                    entry['service'] = client.srv_name
+                elif ev.kind == 'start':
+                    entry['service'] = f'{client.srv_name} not available'
+                    print(f'WARNING: start event at {t:.2f} s: service {client.srv_name} not '
+                          f'available', flush=True)
+            if ev.kind == 'kill':
+                entry['node'] = ev.node
+                entry['killed'] = graph.kill(ev.node, t)
+                print(f'kill at t = {t:.2f} s: {ev.node} '
+                      f'{"SIGKILLed" if entry["killed"] else "not running"}', flush=True)
+            if ev.kind == 'push':
+                push = ev.push
+                force = push.force_world(self.yaw)
+                msg = WrenchStamped()
+                msg.header.stamp = self.get_clock().now().to_msg()
+                msg.header.frame_id = push.frame_id()
+                msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z = force
+                self.pub_push.publish(msg)
+                self.rec.pushes.append(PushRecord(t, push.duration_s, push.force_N,
+                                                  push.direction, force))
+                entry.update(force_world_N=list(force), duration_s=push.duration_s)
+                print(f'push at t = {t:.2f} s: {push.force_N:g} N {push.direction} for '
+                      f'{push.duration_s:g} s ({push.impulse_Ns:g} N s)', flush=True)
+            self.executed.append(entry)
+
+    return ScenarioRunner()

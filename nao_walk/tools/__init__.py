@@ -1,0 +1,2 @@
+"""Command-line tools that are not nodes (`nao_model_info`).
+"""
