@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import dataclasses
 import itertools
 import json
 import math
@@ -42,33 +41,24 @@ from pathlib import Path
 import numpy as np
 
 RESULTS = Path(__file__).resolve().parent / 'results'
-SECTIONS = {'lipm': 'lipm', 'lipm_model': 'model', 'gait': 'gait', 'swing': 'swing', 'speed': 'speed',
-            'tilt_filter': 'tilt', 'com_filter': 'com_filter', 'kinematics': None}
-
-
 class OverrideError(ValueError):
-    """Unknown section or key in an override."""
+    """An override that is not ``section.key`` or that the walking configuration rejects."""
 
 
 def nest(flat: dict) -> dict:
-    """{'swing.step_height_m': 0.03} -> {'swing': {'step_height_m': 0.03}}; validates names
-    against the WalkConfig dataclasses (WalkConfig.load silently ignores unknown keys)."""
-    from nao_walk.controller.walk_config import WalkConfig
-    cfg = WalkConfig()
+    """{'swing.step_height_m': 0.03} -> {'swing': {'step_height_m': 0.03}}, checked by the one
+    configuration loader (:meth:`WalkConfig.load` rejects unknown sections and keys)."""
+    from nao_walk.controller.walk_config import WalkConfig, WalkConfigError
     out: dict = {}
     for key, value in flat.items():
         if '.' not in key:
             raise OverrideError(f'override {key!r} is not "section.key"')
         sec, name = key.split('.', 1)
-        if sec not in SECTIONS:
-            raise OverrideError(f'unknown section {sec!r} (known: {sorted(SECTIONS)})')
-        attr = SECTIONS[sec]
-        if attr is None:
-            if name not in ('ik_iterations', 'ik_tolerance_m'):
-                raise OverrideError(f'unknown key {key!r}')
-        elif name not in {f.name for f in dataclasses.fields(getattr(cfg, attr))}:
-            raise OverrideError(f'unknown key {key!r}')
         out.setdefault(sec, {})[name] = value
+    try:
+        WalkConfig.load(out)
+    except WalkConfigError as exc:
+        raise OverrideError(str(exc)) from exc
     return out
 
 

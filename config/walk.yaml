@@ -87,3 +87,10 @@ support:
 kinematics:
   ik_iterations: 3              # CoM fixed-point iterations of the whole-body IK (thesis 8.2: 3)
   ik_tolerance_m: 1.0e-4        # stop iterating below this CoM error
+fall:
+  # walking_engine's fall detector on the low-passed torso tilt. In MuJoCo foot impacts swing
+  # the 0.3 s filtered tilt up to 0.60 rad while upright; after a real fall it passes 1.0 rad
+  # 0.09 s after the simulator's own fall flag.
+  tilt_limit_rad: 0.9           # ~52 deg; the sim's ground-truth flag uses 60 deg
+  tau_s: 0.3
+  hold_s: 0.1

@@ -107,7 +107,8 @@ def test_bad_inputs_and_reframe():
         ComFilterParams(r_pos_m2=0.0)
     with pytest.raises(ComFilterError):
         ComFilterParams(model='foo')
-    assert ComFilterParams.from_dict({'r_pos_m2': 1e-4, 'model': 'cv', 'x': 1}).model == 'cv'
+    from nao_walk.description.params import build_params
+    assert build_params(ComFilterParams, {'r_pos_m2': 1e-4, 'model': 'cv'}).model == 'cv'
 
 
 def test_com_estimator_pipeline_projection_and_switch():

@@ -75,7 +75,11 @@ def test_start_walk_stop_cycle_on_ideal_lipm():
     x = np.array([c[0] for _, c in log])
     assert (x[-1] - x[-500]) / 4.99 == pytest.approx(0.2, rel=0.03)
     durations = np.diff(sw[5:]) * DT
-    assert np.all(np.abs(durations - e.lp.nominal_phase_s) < 0.04)
+    # the lateral amplitude grows with speed (lipm_model.lateral_y0_gain_s): phase of eq. 8.7
+    mp = PendulumModelParams()
+    y0 = min(e.lp.lateral_y0_m + mp.lateral_y0_gain_s * 0.2, mp.lateral_y0_max_m)
+    phase_s = 2 * math.acosh(e.lp.foot_separation_m / (2 * y0)) / e.lp.k
+    assert np.all(np.abs(durations - phase_s) < 0.04)
     # the CoM never swings over a support foot: |y - foot| stays > |y0| limit
     assert not any(tg.status & (Status.OVERSWING | Status.NO_SWITCH_SOLUTION) for tg, _ in log)
     # swing foot: apex at the step height, on the floor and at the target at each switch
@@ -104,7 +108,9 @@ def test_command_validation_and_clamping():
     assert not r.accepted
     r = e.set_command(1e9, -1e9, 50.0)
     assert r.accepted and r.clamped
-    assert (r.command.vx, r.command.vy, r.command.wz) == (0.40, -0.15, 0.6)
+    gp = GaitParams()
+    assert (r.command.vx, r.command.vy, r.command.wz) == (
+        gp.max_forward_speed_mps, -gp.max_side_speed_mps, gp.max_yaw_rate_radps)
     assert e.state == GaitState.STAND   # auto_start off
     # ramps: vx rises by at most accel * dt per cycle
     e.request_start()
@@ -225,12 +231,10 @@ def test_walk_yaml_loads_into_every_parameter_set():
     assert -0.05072 < wc.lipm.origin_x_min_m < 0 < wc.lipm.origin_x_max_m < 0.09942
     for section, kind in (('com_filter', ComFilterParams), ('tilt_filter', TiltFilterParams),
                           ('support', SupportParams)):
-        assert set(cfg[section]) <= set(kind.__dataclass_fields__), section
-    kind_cf = ComFilterParams.from_dict(cfg['com_filter'])
-    assert kind_cf.model == 'lipm'
-    SupportParams(**cfg['support'])
-    TiltFilterParams.from_dict(cfg['tilt_filter'])
-    assert wc.support == SupportParams(**cfg['support'])
+        assert set(cfg[section]) == set(kind.__dataclass_fields__), section
+        assert kind() == kind(**cfg[section]), section            # defaults are the YAML values
+    assert wc.com_filter.model == 'lipm'
+    assert wc == WalkConfig()
     with pytest.raises(WalkConfigError):
         WalkConfig.from_dict({'gait': {'max_speed': 1.0}})
     with pytest.raises(WalkConfigError):

@@ -38,9 +38,12 @@ def test_invalid_params_raise_lipm_error(changes, message):
     assert issubclass(LipmError, ValueError)
 
 
-def test_params_from_dict_ignores_unknown_keys_and_converts_to_float():
-    p = LipmParams.from_dict({'com_height_m': 1, 'gravity_mps2': '4', 'not_a_field': 'x'})
+def test_params_build_converts_to_float_and_rejects_unknown_keys():
+    from nao_walk.description.params import ParamsError, build_params
+    p = build_params(LipmParams, {'com_height_m': 1, 'gravity_mps2': '4'})
     assert p.com_height_m == 1.0 and isinstance(p.com_height_m, float)
+    with pytest.raises(ParamsError, match='not_a_field'):
+        build_params(LipmParams, {'not_a_field': 'x'})
     assert p.k == pytest.approx(2.0)                                   # sqrt(4 / 1)
     assert dataclasses.replace(p, com_height_m=0.26, gravity_mps2=9.81) == P
 

@@ -129,6 +129,14 @@ def test_walk_from_a_resting_com_starts_at_the_reversal():
     assert out.phase.next_t_b == pytest.approx(next_t_b, abs=1e-12)
 
 
+def _phase_s(vx: float) -> float:
+    """Phase duration [s] at forward speed ``vx``: |y0| grows with speed (lateral_y0_gain_s),
+    then eq. 8.7 for the symmetric gait."""
+    mp = PendulumModelParams()
+    y0 = min(LP.lateral_y0_m + mp.lateral_y0_gain_s * abs(vx), mp.lateral_y0_max_m)
+    return 2 * math.acosh(LP.foot_separation_m / (2 * y0)) / LP.k
+
+
 def test_walk_without_measurement_starts_on_the_nominal_orbit():
     m = PendulumModel()
     out = m.update(0.0, None, None, _cmd(support=Side.RIGHT))
@@ -143,7 +151,7 @@ def test_forward_command_plans_step_of_speed_times_phase():
     out = m.update(0.0, ComState(0.0, -0.05, 0.1, 0.1), Side.LEFT, _cmd(vx=0.1))
     assert out.active and out.t_b < 0.0 < out.t_e
     # s_x = v T (0.029 m), origin clipped to the foot region from this start: within 10 %
-    assert out.step.x == pytest.approx(0.1 * LP.nominal_phase_s, rel=0.1)
+    assert out.step.x == pytest.approx(0.1 * _phase_s(0.1), rel=0.1)
     assert LP.origin_x_min_m <= out.origin[0] <= LP.origin_x_max_m
 
 
@@ -211,7 +219,7 @@ def test_forward_walk_reaches_commanded_speed():
     x = np.array([w for _, _, w in log])
     assert (x[-1] - x[200]) / ((len(x) - 1 - 200) * DT) == pytest.approx(0.1, rel=0.05)
     last = log[-1][0]
-    assert last.step.x == pytest.approx(0.1 * LP.nominal_phase_s, abs=1e-6)
+    assert last.step.x == pytest.approx(0.1 * _phase_s(0.1), abs=1e-6)
 
 
 def test_open_loop_advances_the_phase_by_dt():

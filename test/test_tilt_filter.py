@@ -78,4 +78,7 @@ def test_accelerometer_option():
     assert f.angles[1] > 0.07
     with pytest.raises(TiltFilterError):
         TiltFilterParams(r_fk_rad2=0.0)
-    assert TiltFilterParams.from_dict({'use_accelerometer': 1, 'junk': 3}).use_accelerometer
+    from nao_walk.description.params import ParamsError, build_params
+    assert build_params(TiltFilterParams, {'use_accelerometer': True}).use_accelerometer
+    with pytest.raises(ParamsError):
+        build_params(TiltFilterParams, {'use_accelerometer': 1})     # YAML booleans only

@@ -1,9 +1,10 @@
-"""All walking parameters in one object, loaded from ``config/walk.yaml``.
+"""All walking parameters in one object; the defaults are ``config/walk.yaml``.
 
-Sections (each optional; missing keys keep the dataclass defaults): ``lipm``, ``lipm_model``,
-``gait``,
-``swing``, ``speed``, ``tilt_filter``, ``com_filter``, ``support``, ``kinematics``. An unknown
-section or key raises :class:`WalkConfigError` (a typo must not silently keep a default).
+Sections: ``lipm``, ``lipm_model``, ``gait``, ``swing``, ``speed``, ``tilt_filter``,
+``com_filter``, ``support``, ``fall``, ``kinematics``. Each parameter class takes its defaults
+from its section (:func:`nao_walk.description.params.config_defaults`), so the YAML file is the
+only place a default lives; overrides go through one loader that rejects unknown sections and
+keys (a typo must not silently keep a default).
 """
 from __future__ import annotations
 
@@ -13,7 +14,8 @@ from nao_walk.estimation.com_filter import ComFilterParams
 from nao_walk.gait.engine import GaitParams
 from nao_walk.lipm.phase import LipmParams
 from nao_walk.lipm.pendulum_model import PendulumModelParams
-from nao_walk.description.resources import ResourceNotFoundError, load_config
+from nao_walk.description.params import ParamsError, build_params, config_defaults
+from nao_walk.estimation.fall_detector import FallParams
 from nao_walk.gait.speed_controller import SpeedParams
 from nao_walk.estimation.support_foot import SupportParams
 from nao_walk.gait.swing_foot import SwingParams
@@ -24,33 +26,32 @@ class WalkConfigError(ValueError):
     """Unknown section or key, or a value of the wrong type."""
 
 
-SECTIONS = {'lipm': LipmParams, 'lipm_model': PendulumModelParams, 'gait': GaitParams, 'swing': SwingParams, 'speed': SpeedParams,
-            'tilt_filter': TiltFilterParams, 'com_filter': ComFilterParams,
-            'support': SupportParams}
-KINEMATICS_KEYS = {'ik_iterations': int, 'ik_tolerance_m': float}
+@dataclass(frozen=True)
+@config_defaults('walk', 'kinematics')
+class IkParams:
+    """CoM fixed-point iteration of the whole-body IK (thesis 8.2)."""
+
+    ik_iterations: int
+    ik_tolerance_m: float
+
+
+SECTIONS = {'lipm': LipmParams, 'lipm_model': PendulumModelParams, 'gait': GaitParams,
+            'swing': SwingParams, 'speed': SpeedParams, 'tilt_filter': TiltFilterParams,
+            'com_filter': ComFilterParams, 'support': SupportParams, 'fall': FallParams,
+            'kinematics': IkParams}
 
 
 def _build(section: str, cfg: dict | None):
-    cls = SECTIONS[section]
-    if not cfg:
-        return cls()
-    defaults = cls()
-    known = {f.name for f in fields(cls)}
-    unknown = set(cfg) - known
-    if unknown:
-        raise WalkConfigError(f'unknown keys in {section}: {sorted(unknown)}')
-    kwargs = {}
-    for key, value in cfg.items():
-        kind = type(getattr(defaults, key))
-        try:
-            kwargs[key] = kind(value)
-        except (TypeError, ValueError) as exc:
-            raise WalkConfigError(f'{section}.{key}: {value!r} is not a {kind.__name__}') from exc
-    return cls(**kwargs)
+    try:
+        return build_params(SECTIONS[section], cfg, section)
+    except (ParamsError, TypeError) as exc:
+        raise WalkConfigError(str(exc)) from exc
 
 
 @dataclass(frozen=True)
 class WalkConfig:
+    """Every walking parameter; the defaults are ``config/walk.yaml`` (see :mod:`params`)."""
+
     lipm: LipmParams = field(default_factory=LipmParams)
     model: PendulumModelParams = field(default_factory=PendulumModelParams)
     gait: GaitParams = field(default_factory=GaitParams)
@@ -59,36 +60,36 @@ class WalkConfig:
     tilt: TiltFilterParams = field(default_factory=TiltFilterParams)
     com_filter: ComFilterParams = field(default_factory=ComFilterParams)
     support: SupportParams = field(default_factory=SupportParams)
-    ik_iterations: int = 3
-    ik_tolerance_m: float = 1e-4
+    fall: FallParams = field(default_factory=FallParams)
+    ik: IkParams = field(default_factory=IkParams)
+
+    @property
+    def ik_iterations(self) -> int:
+        return self.ik.ik_iterations
+
+    @property
+    def ik_tolerance_m(self) -> float:
+        return self.ik.ik_tolerance_m
 
     @classmethod
     def from_dict(cls, cfg: dict) -> 'WalkConfig':
-        unknown = set(cfg) - set(SECTIONS) - {'kinematics'}
+        """Sections of ``cfg`` override the shipped values key by key; unknown names raise."""
+        unknown = set(cfg) - set(SECTIONS)
         if unknown:
             raise WalkConfigError(f'unknown sections: {sorted(unknown)}')
-        kin = dict(cfg.get('kinematics') or {})
-        if set(kin) - set(KINEMATICS_KEYS):
-            raise WalkConfigError(f'unknown keys in kinematics: {sorted(set(kin) - set(KINEMATICS_KEYS))}')
         return cls(lipm=_build('lipm', cfg.get('lipm')),
                    model=_build('lipm_model', cfg.get('lipm_model')), gait=_build('gait', cfg.get('gait')),
                    swing=_build('swing', cfg.get('swing')), speed=_build('speed', cfg.get('speed')),
                    tilt=_build('tilt_filter', cfg.get('tilt_filter')),
                    com_filter=_build('com_filter', cfg.get('com_filter')),
                    support=_build('support', cfg.get('support')),
-                   ik_iterations=int(kin.get('ik_iterations', 3)),
-                   ik_tolerance_m=float(kin.get('ik_tolerance_m', 1e-4)))
+                   fall=_build('fall', cfg.get('fall')),
+                   ik=_build('kinematics', cfg.get('kinematics')))
 
     @classmethod
     def load(cls, overrides: dict | None = None) -> 'WalkConfig':
-        """``config/walk.yaml`` (defaults if absent), then ``overrides`` per section."""
-        try:
-            cfg = load_config('walk')
-        except ResourceNotFoundError:
-            cfg = {}
+        """The shipped configuration with ``overrides`` (``{section: {key: value}}``) applied."""
         for section, values in (overrides or {}).items():
-            if isinstance(values, dict):
-                cfg.setdefault(section, {}).update(values)
-            else:
-                cfg[section] = values
-        return cls.from_dict(cfg)
+            if not isinstance(values, dict):
+                raise WalkConfigError(f'override of section {section!r} must be a mapping')
+        return cls.from_dict(dict(overrides or {}))

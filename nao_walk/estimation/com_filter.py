@@ -36,6 +36,7 @@ from nao_walk.lipm.phase import ComState, Side, Step, to_next_frame
 from nao_walk.estimation.odometry import planar_step
 from nao_walk.estimation.support_foot import SupportFootDetector, SupportParams
 from nao_walk.estimation.tilt_filter import TiltFilter, TiltFilterParams, ground_rotation, project_com
+from nao_walk.description.params import config_defaults
 
 
 class ComFilterError(ValueError):
@@ -43,18 +44,19 @@ class ComFilterError(ValueError):
 
 
 @dataclass(frozen=True)
+@config_defaults('walk', 'com_filter')
 class ComFilterParams:
     """Noise and model settings (``config/walk.yaml`` section ``com_filter``)."""
 
-    q_pos_m2: float = 1e-7          # process noise on position per 10 ms [m^2]
-    q_vel_m2ps2: float = 1e-5       # process noise on velocity per 10 ms [m^2/s^2]
-    r_pos_m2: float = 2.5e-5        # measurement noise (5 mm std) [m^2]
-    init_pos_var_m2: float = 1e-4
-    init_vel_var_m2ps2: float = 1e-2
-    com_height_m: float = 0.26
-    gravity_mps2: float = 9.81
-    model: str = 'lipm'             # 'lipm' | 'cv'
-    covariance: str = 'lipm'        # 'lipm' (consistent) | 'cv' (thesis A)
+    q_pos_m2: float  # process noise on position per 10 ms [m^2]
+    q_vel_m2ps2: float  # process noise on velocity per 10 ms [m^2/s^2]
+    r_pos_m2: float  # measurement noise (5 mm std) [m^2]
+    init_pos_var_m2: float
+    init_vel_var_m2ps2: float
+    com_height_m: float
+    gravity_mps2: float
+    model: str  # 'lipm' | 'cv'
+    covariance: str  # 'lipm' (consistent) | 'cv' (thesis A)
 
     def __post_init__(self) -> None:
         nums = (self.q_pos_m2, self.q_vel_m2ps2, self.r_pos_m2, self.init_pos_var_m2,
@@ -70,13 +72,6 @@ class ComFilterParams:
     def k(self) -> float:
         return math.sqrt(self.gravity_mps2 / self.com_height_m)
 
-    @classmethod
-    def from_dict(cls, cfg: dict) -> 'ComFilterParams':
-        out = {}
-        for key, val in cfg.items():
-            if key in cls.__dataclass_fields__:
-                out[key] = val if key in ('model', 'covariance') else float(val)
-        return cls(**out)
 
 
 def lipm_transition(k: float, dt: float) -> NDArray[np.float64]:

@@ -14,16 +14,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from nao_walk.description.params import config_defaults
 
 
 @dataclass(frozen=True)
+@config_defaults('walk', 'fall')
 class FallParams:
     # Measured in MuJoCo (closed loop, 0.2 m/s, 2 noise seeds): foot impacts swing the filtered
     # tilt up to 1.02 rad with tau 0.05 s while upright, 0.60 rad with tau 0.3 s; after a real
     # fall the 0.3 s filter passes 1.0 rad 0.09 s after the simulator's own fall flag.
-    tilt_limit_rad: float = 0.9       # ~52 deg; the sim's ground-truth flag uses 60 deg
-    tau_s: float = 0.3
-    hold_s: float = 0.1
+    tilt_limit_rad: float  # ~52 deg; the sim's ground-truth flag uses 60 deg
+    tau_s: float
+    hold_s: float
 
 
 class FallDetector:

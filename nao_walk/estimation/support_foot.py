@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from nao_walk.lipm.phase import Side
+from nao_walk.description.params import config_defaults
 
 FSR_NAMES = ('LFsrFL', 'LFsrFR', 'LFsrRL', 'LFsrRR', 'RFsrFL', 'RFsrFR', 'RFsrRL', 'RFsrRR')
 
@@ -40,10 +41,11 @@ class Contact(str, Enum):
 
 
 @dataclass(frozen=True)
+@config_defaults('walk', 'support')
 class SupportParams:
-    min_contact_force_n: float = 3.0
-    switch_fraction: float = 0.75
-    gait_switch_fraction: float = 0.55
+    min_contact_force_n: float
+    switch_fraction: float
+    gait_switch_fraction: float
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.min_contact_force_n) and self.min_contact_force_n >= 0):

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from nao_walk.description.params import config_defaults
 
 
 class TiltFilterError(ValueError):
@@ -31,16 +32,17 @@ class TiltFilterError(ValueError):
 
 
 @dataclass(frozen=True)
+@config_defaults('walk', 'tilt_filter')
 class TiltFilterParams:
     """Noise settings (``config/walk.yaml`` section ``tilt_filter``)."""
 
-    q_angle_rad2ps: float = 1e-4      # angle random walk [rad^2/s]
-    q_bias_rad2ps3: float = 1e-6      # gyro bias random walk [rad^2/s^3]
-    r_fk_rad2: float = 4e-4           # FK tilt noise (~1.1 deg std) [rad^2]
-    r_acc_rad2: float = 4e-3          # accelerometer tilt noise [rad^2]
-    accel_gate_mps2: float = 1.0
-    use_accelerometer: bool = False
-    gravity_mps2: float = 9.81
+    q_angle_rad2ps: float  # angle random walk [rad^2/s]
+    q_bias_rad2ps3: float  # gyro bias random walk [rad^2/s^3]
+    r_fk_rad2: float  # FK tilt noise (~1.1 deg std) [rad^2]
+    r_acc_rad2: float  # accelerometer tilt noise [rad^2]
+    accel_gate_mps2: float
+    use_accelerometer: bool
+    gravity_mps2: float
 
     def __post_init__(self) -> None:
         vals = (self.q_angle_rad2ps, self.q_bias_rad2ps3, self.r_fk_rad2, self.r_acc_rad2,
@@ -48,13 +50,6 @@ class TiltFilterParams:
         if not all(math.isfinite(v) for v in vals) or min(vals) < 0 or self.r_fk_rad2 <= 0:
             raise TiltFilterError('tilt filter noise values must be finite, >= 0 (R > 0)')
 
-    @classmethod
-    def from_dict(cls, cfg: dict) -> 'TiltFilterParams':
-        out = {}
-        for key, val in cfg.items():
-            if key in cls.__dataclass_fields__:
-                out[key] = bool(val) if key == 'use_accelerometer' else float(val)
-        return cls(**out)
 
 
 class _AngleBiasKalman:

@@ -37,6 +37,7 @@ from nao_walk.lipm.phase import ComState, LipmParams, Side, Status, Step, StepCo
 from nao_walk.lipm.pendulum_model import GaitCommand, GaitMode, PendulumOutput, inverse_step
 from nao_walk.gait.speed_controller import PhaseVelocityMean, SpeedController, SpeedParams
 from nao_walk.gait.swing_foot import FootPose, SwingParams, blend, phase_progress, swing_pose
+from nao_walk.description.params import config_defaults
 
 
 class GaitError(ValueError):
@@ -52,32 +53,33 @@ class GaitState(str, Enum):
 
 
 @dataclass(frozen=True)
+@config_defaults('walk', 'gait')
 class GaitParams:
     """Limits and timing (``config/walk.yaml`` section ``gait``)."""
 
-    max_forward_speed_mps: float = 0.40
-    max_backward_speed_mps: float = 0.15
-    max_side_speed_mps: float = 0.15
-    max_yaw_rate_radps: float = 0.6
-    accel_x_mps2: float = 0.4
-    accel_y_mps2: float = 0.3
-    accel_yaw_radps2: float = 1.0
-    start_shift_s: float = 0.6
-    stand_settle_s: float = 0.3
-    sensor_timeout_s: float = 0.1
-    stop_speed_eps_mps: float = 0.02
-    max_swing_speed_mps: float = 1.5
-    arm_swing_rad_per_m: float = 2.0
-    torso_pitch_offset_rad: float = 0.0
-    fallen_stiffness: float = 0.1
-    auto_start: bool = True
-    speed_control: bool = True
+    max_forward_speed_mps: float
+    max_backward_speed_mps: float
+    max_side_speed_mps: float
+    max_yaw_rate_radps: float
+    accel_x_mps2: float
+    accel_y_mps2: float
+    accel_yaw_radps2: float
+    start_shift_s: float
+    stand_settle_s: float
+    sensor_timeout_s: float
+    stop_speed_eps_mps: float
+    max_swing_speed_mps: float
+    arm_swing_rad_per_m: float
+    torso_pitch_offset_rad: float
+    fallen_stiffness: float
+    auto_start: bool
+    speed_control: bool
     # PI input: 'com' = mean filtered CoM velocity over the phase (thesis). In MuJoCo it reads
     # ~0.05 m/s high at 0.2 m/s (the support foot rolls on its heel after touchdown, so the
     # flat-foot tilt is off by ~0.015 rad) and the PI adds almost no lean. 'stride' = planned
     # step / phase duration sees the real shortfall, but the lean it then adds made every
     # tested gain set fall within 14 s (2026-12-13): kept as an option, not the default.
-    speed_measure: str = 'com'
+    speed_measure: str
 
     def __post_init__(self) -> None:
         for name in self.__dataclass_fields__:
@@ -91,18 +93,6 @@ class GaitParams:
         if self.speed_measure not in ('stride', 'com'):
             raise GaitError("speed_measure must be 'stride' or 'com'")
 
-    @classmethod
-    def from_dict(cls, cfg: dict) -> 'GaitParams':
-        out = {}
-        for key, val in cfg.items():
-            if key in cls.__dataclass_fields__:
-                if key == 'speed_measure':
-                    out[key] = str(val)
-                elif key in ('auto_start', 'speed_control'):
-                    out[key] = bool(val)
-                else:
-                    out[key] = float(val)
-        return cls(**out)
 
 
 @dataclass(frozen=True)

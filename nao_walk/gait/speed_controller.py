@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from nao_walk.description.params import config_defaults
 
 
 class SpeedControllerError(ValueError):
@@ -25,11 +26,12 @@ class SpeedControllerError(ValueError):
 
 
 @dataclass(frozen=True)
+@config_defaults('walk', 'speed')
 class SpeedParams:
-    kp_rad_per_mps: float = 0.15
-    ki_rad_per_m: float = 0.6
-    max_pitch_rad: float = 0.12
-    min_command_mps: float = 0.0     # below this |command| the PI decays instead of running
+    kp_rad_per_mps: float
+    ki_rad_per_m: float
+    max_pitch_rad: float
+    min_command_mps: float  # below this |command| the PI decays instead of running
 
     def __post_init__(self) -> None:
         vals = (self.kp_rad_per_mps, self.ki_rad_per_m, self.max_pitch_rad, self.min_command_mps)

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from nao_walk.description.params import config_defaults
 
 
 class SwingFootError(ValueError):
@@ -20,9 +21,10 @@ class SwingFootError(ValueError):
 
 
 @dataclass(frozen=True)
+@config_defaults('walk', 'swing')
 class SwingParams:
-    step_height_m: float = 0.02
-    reach_fraction: float = 0.8     # fraction of the phase after which x, y, yaw are held
+    step_height_m: float
+    reach_fraction: float  # fraction of the phase after which x, y, yaw are held
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.step_height_m) and 0 <= self.step_height_m <= 0.1):

@@ -30,6 +30,7 @@ from enum import IntEnum
 
 from nao_walk.lipm import phase as lipm
 from nao_walk.lipm.phase import ComState, LipmParams, PendulumPhase, Side, Status, Step, StepCommand
+from nao_walk.description.params import config_defaults
 
 
 class PendulumModelError(ValueError):
@@ -43,19 +44,20 @@ class GaitMode(IntEnum):
 
 
 @dataclass(frozen=True)
+@config_defaults('walk', 'lipm_model')
 class PendulumModelParams:
     """Model options (``config/walk.yaml`` section ``lipm_model``)."""
 
     # |x_0,y| = lipm.lateral_y0_m + gain * |v_x| [m] (faster cadence when walking faster),
     # at most lateral_y0_max_m
-    lateral_y0_gain_s: float = 0.0
-    lateral_y0_max_m: float = 0.048
-    final_step_max_m: float = 0.02    # stop only once the planned |s_x| is below this
-    final_timeout_phases: float = 2.0  # final phase longer than this x nominal: stand anyway
-    alternative_x: bool = False       # thesis 8.4 x update instead of eq. 5.15
-    alternative_window: int = 12      # samples of its least-squares fit (2 = thesis two-point)
-    alternative_speed_gain: float = 0.5  # 0 = thesis step (speed only via torso tilt)
-    open_loop_after_s: float = 0.025  # lipm_model node: CoM state silent this long -> open loop
+    lateral_y0_gain_s: float
+    lateral_y0_max_m: float
+    final_step_max_m: float  # stop only once the planned |s_x| is below this
+    final_timeout_phases: float  # final phase longer than this x nominal: stand anyway
+    alternative_x: bool  # thesis 8.4 x update instead of eq. 5.15
+    alternative_window: int  # samples of its least-squares fit (2 = thesis two-point)
+    alternative_speed_gain: float  # 0 = thesis step (speed only via torso tilt)
+    open_loop_after_s: float  # lipm_model node: CoM state silent this long -> open loop
 
     def __post_init__(self) -> None:
         for name in ('lateral_y0_gain_s', 'lateral_y0_max_m', 'final_step_max_m',

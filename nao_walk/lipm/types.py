@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from enum import IntEnum, IntFlag
+from nao_walk.description.params import config_defaults
 
 MAX_POSITION_M = 5.0     # plausible |x|, |y| of the CoM relative to the support foot [m]
 MAX_SPEED_MPS = 50.0     # plausible |vx|, |vy| of the CoM [m/s]
@@ -54,25 +55,26 @@ class Status(IntFlag):
 
 
 @dataclass(frozen=True)
+@config_defaults('walk', 'lipm')
 class LipmParams:
     """Static pendulum parameters (``config/walk.yaml`` section ``lipm``) [m, m/s^2, rad, s]."""
 
-    com_height_m: float = 0.26
-    gravity_mps2: float = 9.81
-    lateral_y0_m: float = 0.035          # |x_0,y|: CoM-origin distance at the lateral reversal
-    min_lateral_y0_m: float = 0.008      # overswing limit for |y0| (Fig. 8.2)
-    foot_separation_m: float = 0.10      # nominal lateral distance of the two sole frames
-    origin_x_min_m: float = -0.025       # allowed pendulum origin (ZMP) region inside the foot
-    origin_x_max_m: float = 0.045
-    origin_y_inward_m: float = 0.0       # origin y offset towards the other foot
-    origin_y_outward_max_m: float = 0.025  # lateral ankle strategy: max outward origin shift
-    step_x_min_m: float = -0.08
-    step_x_max_m: float = 0.12
-    step_y_extra_max_m: float = 0.06     # lateral step beyond foot_separation (side step, push)
-    step_theta_max_rad: float = 0.35
-    min_half_phase_s: float = 0.04       # shortest t_e - 0 allowed when widening a lateral step
-    origin_freeze_s: float = 0.015       # keep r_x when t_e - t is below this (5.15 singular)
-    dead_time_s: float = 0.04
+    com_height_m: float
+    gravity_mps2: float
+    lateral_y0_m: float  # |x_0,y|: CoM-origin distance at the lateral reversal
+    min_lateral_y0_m: float  # overswing limit for |y0| (Fig. 8.2)
+    foot_separation_m: float  # nominal lateral distance of the two sole frames
+    origin_x_min_m: float  # allowed pendulum origin (ZMP) region inside the foot
+    origin_x_max_m: float
+    origin_y_inward_m: float  # origin y offset towards the other foot
+    origin_y_outward_max_m: float  # lateral ankle strategy: max outward origin shift
+    step_x_min_m: float
+    step_x_max_m: float
+    step_y_extra_max_m: float  # lateral step beyond foot_separation (side step, push)
+    step_theta_max_rad: float
+    min_half_phase_s: float  # shortest t_e - 0 allowed when widening a lateral step
+    origin_freeze_s: float  # keep r_x when t_e - t is below this (5.15 singular)
+    dead_time_s: float
 
     def __post_init__(self) -> None:
         vals = [getattr(self, f) for f in self.__dataclass_fields__]
@@ -105,10 +107,6 @@ class LipmParams:
         """Nominal single-support phase duration t_e - t_b [s]."""
         return 2 * self.nominal_half_phase_s
 
-    @classmethod
-    def from_dict(cls, cfg: dict) -> 'LipmParams':
-        """Build from a config mapping, ignoring unknown keys."""
-        return cls(**{k: float(v) for k, v in cfg.items() if k in cls.__dataclass_fields__})
 
 
 @dataclass(frozen=True)

@@ -48,13 +48,8 @@ from nao_walk.nodes.targets_msg import encode
 class WalkingEngineNode(Node):
     def __init__(self) -> None:
         super().__init__('walking_engine')
-        cfg = walk_config_parameters(self, ('lipm', 'gait', 'swing', 'speed'))
-        fall = declare_section(self, 'fall', {'tilt_limit_rad': FallParams.tilt_limit_rad,
-                                              'tau_s': FallParams.tau_s,
-                                              'hold_s': FallParams.hold_s})
-        self.fall = FallDetector(FallParams(tilt_limit_rad=float(fall['tilt_limit_rad']),
-                                            tau_s=float(fall['tau_s']),
-                                            hold_s=float(fall['hold_s'])))
+        cfg = walk_config_parameters(self, ('lipm', 'gait', 'swing', 'speed', 'fall'))
+        self.fall = FallDetector(cfg.fall)
         self._imu_t: float | None = None
         self._last_clamped: tuple[float, float, float] | None = None
         self.engine = WalkingEngine(cfg.lipm, cfg.gait, cfg.swing, cfg.speed)
