@@ -18,7 +18,6 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from nao_walk.description.resources import load_config  # noqa: E402
 from nao_walk.preview import (PreviewParams, footstep_plan, preview_gains,  # noqa: E402
                               sample_reference, track_reference, zmp_of_trajectory)
 
@@ -28,7 +27,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--out', default='runs/preview_fig58.png')
     ap.add_argument('--com-height', type=float, default=0.24)
     args = ap.parse_args(argv)
-    params = replace(PreviewParams.from_dict(load_config('preview').get('preview') or {}),
+    params = replace(PreviewParams(),
                      com_height_m=args.com_height)
     T = params.sample_time_s
     plan = footstep_plan(8, 0.06, 0.10, 0.4, start_s=0.5, transition_s=0.02)

@@ -2,14 +2,17 @@ import numpy as np
 import pytest
 from scipy.linalg import solve_discrete_are
 
+from nao_walk.description.params import ParamsError
+from nao_walk.lipm.phase import LipmParams
 from nao_walk.preview.cart_table import CartTableError
 from nao_walk.preview.preview_gains import PreviewParams, augmented_system, preview_gains
 
 
-def test_thesis_defaults():
+def test_thesis_defaults_are_shipped():
     p = PreviewParams()
     assert (p.sample_time_s, p.horizon_steps, p.r_weight, p.qx_weight, p.qe_weight) == \
         (0.01, 100, 1e-4, 0.01, 0.25)
+    assert p.com_height_m == LipmParams().com_height_m
 
 
 def test_gains_satisfy_the_riccati_solution_and_are_stable():
@@ -29,7 +32,7 @@ def test_gains_satisfy_the_riccati_solution_and_are_stable():
 
 def test_from_dict_rejects_unknown_keys_and_bad_values():
     assert PreviewParams.from_dict({'horizon_steps': 50}).horizon_steps == 50
-    with pytest.raises(CartTableError):
+    with pytest.raises(ParamsError):
         PreviewParams.from_dict({'horizon': 50})
     with pytest.raises(CartTableError):
         PreviewParams(r_weight=0.0)

@@ -20,29 +20,33 @@ G_p [1/s^3].
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy.linalg import solve_discrete_are
 
+from nao_walk.description.params import build_params, config_defaults
 from nao_walk.preview.cart_table import CartTable, CartTableError
 
 Array = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
+@config_defaults('preview', 'preview')
 class PreviewParams:
-    """Preview-control parameters (``config/preview.yaml`` section ``preview``); defaults are
-    the thesis' Fig. 5.8 values except ``com_height_m`` (our pendulum height, Fig. 5.8: 0.24)."""
+    """Preview-control parameters, defaults from ``config/preview.yaml`` section ``preview``
+    (the thesis' Fig. 5.8 values except ``com_height_m``, our pendulum height): sample time T
+    [s], table height z_c [m], gravity [m/s^2], horizon N [samples], weights R (on du^2),
+    Qx = qx_weight I3 (on dX^T dX), Qe (on e^2)."""
 
-    sample_time_s: float = 0.01      # T: the 10 ms controller cycle
-    com_height_m: float = 0.26       # z_c
-    gravity_mps2: float = 9.81
-    horizon_steps: int = 100         # N: preview length N T = 1 s
-    r_weight: float = 1.0e-4         # R (on du^2)
-    qx_weight: float = 0.01          # Qx = qx_weight * I3 (on dX^T dX)
-    qe_weight: float = 0.25          # Qe (on e^2)
+    sample_time_s: float
+    com_height_m: float
+    gravity_mps2: float
+    horizon_steps: int
+    r_weight: float
+    qx_weight: float
+    qe_weight: float
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -60,12 +64,8 @@ class PreviewParams:
 
     @classmethod
     def from_dict(cls, cfg: dict) -> 'PreviewParams':
-        """Build from a config mapping; unknown keys raise (a typo must not keep a default)."""
-        known = {f.name: f.type for f in fields(cls)}
-        unknown = set(cfg) - set(known)
-        if unknown:
-            raise CartTableError(f'unknown preview keys: {sorted(unknown)}')
-        return cls(**{k: int(v) if k == 'horizon_steps' else float(v) for k, v in cfg.items()})
+        """Shipped defaults overridden by ``cfg``; unknown keys raise (ParamsError)."""
+        return build_params(cls, cfg, 'preview')
 
 
 @dataclass(frozen=True)
