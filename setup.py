@@ -26,6 +26,7 @@ setup(
     entry_points={
         'console_scripts': [
             'nao_model_info = nao_walk.tools.model_info:main',
+            'nao_compare = nao_walk.tools.compare:main',
             'sim_bridge = nao_sim_bridge.bridge_node:main',
             'state_estimator = nao_walk.nodes.state_estimator_node:main',
             'lipm_model = nao_walk.nodes.lipm_model_node:main',
