@@ -1,5 +1,11 @@
 """``lipm_model``: the NAO's 3D-LIPM, updated every cycle from the filtered CoM state.
 
+ROS parameter ``strategy`` (default ``config/strategy.yaml``) selects the walking model of
+:mod:`nao_walk.strategies` -- ``lipm`` (below), ``lipm_alternative`` (thesis 8.4 x update),
+``preview`` (cart-table ZMP preview control, parameters ``preview.*``/``preview_model.*`` from
+``config/preview.yaml``) or ``open_loop`` (no measurement feedback); all publish the same
+/walk/lipm.
+
 Runs :class:`nao_walk.lipm.pendulum_model.PendulumModel` once per /walk/com_state message (thesis 8.2:
 adaptive update eq. 8.16-8.21 and 5.15, support switch at ``t_e`` from eq. 8.7/8.8, dead-time
 prediction eq. 8.22) and publishes /walk/lipm (std_msgs/Float64MultiArray, layout
@@ -28,8 +34,10 @@ from nao_walk.interfaces import topics as wt
 from nao_walk.nodes.cycle_gate import CycleGate
 from nao_walk.lipm.phase import ComState, Side
 from nao_walk.nodes.lipm_msg import LipmMessageError, pack, unpack_command
-from nao_walk.lipm.pendulum_model import GaitCommand, PendulumModel, PendulumOutput
-from nao_walk.nodes.ros_io import CONTROL_QOS, spin_node, stamp_ns, walk_config_parameters
+from nao_walk.lipm.pendulum_model import GaitCommand, PendulumOutput
+from nao_walk.nodes.ros_io import (CONTROL_QOS, declare_section, spin_node, stamp_ns,
+                                   walk_config_parameters)
+from nao_walk.strategies import STRATEGIES, make_walking_model
 
 FRAME_SIDE = {'l_sole': Side.LEFT, 'r_sole': Side.RIGHT}
 
@@ -38,7 +46,8 @@ class LipmModelNode(Node):
     def __init__(self) -> None:
         super().__init__('lipm_model')
         cfg = walk_config_parameters(self, ('lipm', 'lipm_model'))
-        self.model = PendulumModel(cfg.lipm, cfg.model)
+        self.strategy = self._strategy_parameter()
+        self.model = self._make_model(cfg)
         self.command = GaitCommand()
         self.open_loop_after_s = cfg.model.open_loop_after_s
         self._last_com_ns: int | None = None
@@ -49,6 +58,34 @@ class LipmModelNode(Node):
         self.create_subscription(Float64MultiArray, wt.GAIT_COMMAND, self._on_command,
                                  CONTROL_QOS)
         self.create_timer(0.01, self._watchdog)      # node clock: follows /clock on sim time
+
+    def _strategy_parameter(self) -> str:
+        """ROS parameter ``strategy`` (default ``config/strategy.yaml``); unknown -> lipm."""
+        from nao_walk.description.resources import load_config
+        name = str(self.declare_parameter('strategy', str(load_config('strategy')['strategy'])).value)
+        if name not in STRATEGIES:
+            self.get_logger().error(f'unknown strategy {name!r} (one of {", ".join(STRATEGIES)}):'
+                                    ' running lipm')
+            name = 'lipm'
+        self.get_logger().info(f'walking strategy: {name}')
+        return name
+
+    def _make_model(self, cfg):
+        """The strategy's walking model; the preview's sections of ``config/preview.yaml`` are
+        ROS parameters ``preview.<key>`` / ``preview_model.<key>``."""
+        if self.strategy != 'preview':
+            return make_walking_model(self.strategy, cfg.lipm, cfg.model)
+        from nao_walk.description.params import build_params
+        from nao_walk.description.resources import load_config
+        from nao_walk.preview import PreviewParams
+        from nao_walk.strategies.preview_strategy import PreviewModelParams
+        raw = load_config('preview')
+        servo = {**raw['preview'], 'com_height_m': cfg.lipm.com_height_m}
+        servo = build_params(PreviewParams, declare_section(self, 'preview', servo), 'preview')
+        model = build_params(PreviewModelParams,
+                             declare_section(self, 'preview_model', raw['preview_model']),
+                             'preview_model')
+        return make_walking_model('preview', cfg.lipm, cfg.model, model, servo)
 
     def _reject(self, why: str) -> None:
         self.rejected += 1

@@ -5,7 +5,8 @@ Frame: the support-foot ground frame of :mod:`nao_walk.lipm.types` (x forward, y
 
 - Step timing is fixed: every single-support phase lasts ``phase_s``; the phase time runs
   ``t_b = -phase_s/2 .. t_e = +phase_s/2`` and the support switches at ``t_e``.
-- Footsteps are the commanded ones (:func:`nao_walk.lipm.phase.commanded_step` per phase);
+- Footsteps are the commanded ones (:func:`nao_walk.lipm.phase.commanded_step` per phase of
+  ``phase_s``);
   the ZMP reference (Fig. 5.7, :mod:`nao_walk.preview.zmp_reference`) visits the previous,
   current and the next feet' ZMP points ``(zmp_x_m, -side * zmp_y_inward_m)`` for the preview
   horizon N T; a planned stop ends it between the last two feet.
@@ -125,10 +126,16 @@ class PreviewWalkingModel:
         p = _compose(foot, Step(self.opt.zmp_x_m, -float(side) * self.opt.zmp_y_inward_m, 0.0))
         return np.array([p.x, p.y])
 
+    def _commanded(self, side: Side, cmd: StepCommand) -> Step:
+        """:func:`commanded_step` for phases of ``phase_s`` (it assumes the pendulum's
+        nominal phase): the command is scaled by ``phase_s / nominal_phase_s``."""
+        r = self.opt.phase_s / self.lp.nominal_phase_s
+        return commanded_step(self.lp, side, StepCommand(cmd.vx * r, cmd.vy * r, cmd.wz * r))
+
     def _step(self, side: Side, cmd) -> Step:
         if self.final_phase:
             return self._final_step
-        return commanded_step(self.lp, side, cmd)
+        return self._commanded(side, cmd)
 
     def _reference(self, n: int) -> np.ndarray:
         """p_ref at ``elapsed + k T``, k = 0 .. n-1, in the current frame (n, 2) [m]."""
@@ -147,7 +154,7 @@ class PreviewWalkingModel:
                                             self.opt.transition_s),
                                     self.elapsed + self.T * np.arange(n))
         while t_end < horizon:
-            foot = _compose(foot, commanded_step(self.lp, s, self._cmd))
+            foot = _compose(foot, self._commanded(s, self._cmd))
             s = s.other
             points.append(self._zmp_point(foot, s))
             if self.final_next and len(points) == 3:
