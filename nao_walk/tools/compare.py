@@ -2,7 +2,7 @@
 
 Strategies (:mod:`nao_walk.strategies`): lipm, lipm_alternative, preview, open_loop, each with
 its own walk.yaml overrides (preview: ``config/preview.yaml`` ``walk_overrides``; the others as
-shipped). The battery per strategy and noise seed (cases of :mod:`nao_walk.tools.compare_cases`,
+shipped), plus the variant rows of :data:`VARIANTS` (lipm_alternative_filtered). The battery per strategy and noise seed (cases of :mod:`nao_walk.tools.compare_cases`,
 in process with SimRobot -- what the node graph computes):
 
 - forward speeds (default 0.1 .. 0.4 m/s): max stable speed = the largest speed such that it
@@ -39,12 +39,21 @@ from nao_walk.strategies import STRATEGIES
 from nao_walk.tools.compare_cases import Case, run_case
 from nao_walk.tools.compare_report import write_report
 
+# rows beyond the four strategies: (walking model, walk.yaml overrides)
+VARIANTS = {
+    # thesis 8.4 made to survive our noise: the x fit over a whole phase (30 samples, 0.3 s)
+    # instead of the shipped 12
+    'lipm_alternative_filtered': ('lipm_alternative', (('lipm_model', 'alternative_window', 30),)),
+}
+ROWS = tuple(STRATEGIES) + tuple(VARIANTS)
 DIRECTIONS = {'left': (0.0, 1.0), 'right': (0.0, -1.0), 'front': (-1.0, 0.0), 'back': (1.0, 0.0)}
 GAIT_CYCLE_S = 0.6
 
 
 def strategy_overrides(name: str) -> tuple:
-    """walk.yaml overrides a strategy runs with, as ((section, key, value), ...)."""
+    """walk.yaml overrides a strategy (or variant) runs with, as ((section, key, value), ...)."""
+    if name in VARIANTS:
+        return VARIANTS[name][1]
     if name != 'preview':
         return ()
     from nao_walk.description.resources import load_config
@@ -52,14 +61,20 @@ def strategy_overrides(name: str) -> tuple:
     return tuple((s, k, v) for s, d in sorted(ov.items()) for k, v in sorted(d.items()))
 
 
+def _base(name: str) -> str:
+    return VARIANTS[name][0] if name in VARIANTS else name
+
+
 def battery_config(args: argparse.Namespace) -> dict:
     if args.quick:
-        return {'seeds': [0], 'speeds': [0.15], 'walk_s': 2.5, 'settle_s': 1.0, 'phases': 1,
-                'directions': ['left'], 'push_modes': [0.0], 'impulses': [0.5],
-                'after_push_s': 1.5}
-    return {'seeds': list(args.seeds), 'speeds': list(args.speeds), 'walk_s': args.walk_s,
-            'settle_s': 3.0, 'phases': args.phases, 'directions': list(DIRECTIONS),
-            'push_modes': [0.0, 0.2], 'impulses': list(args.impulses), 'after_push_s': 2.5}
+        return {'seeds': [0], 'push_seeds': [0], 'speeds': [0.15], 'in_place': False,
+                'walk_s': 2.0, 'settle_s': 1.0, 'phases': 1, 'directions': ['left'],
+                'push_modes': [0.0], 'impulses': [0.5], 'push_at_s': 2.5, 'after_push_s': 1.0}
+    return {'seeds': list(args.seeds), 'push_seeds': list(args.push_seeds or args.seeds),
+            'speeds': list(args.speeds), 'walk_s': args.walk_s,
+            'in_place': True, 'settle_s': 3.0, 'phases': args.phases,
+            'directions': list(DIRECTIONS), 'push_modes': [0.0, 0.2],
+            'impulses': list(args.impulses), 'push_at_s': 4.0, 'after_push_s': 2.5}
 
 
 def walk_cases(cfg: dict, strategies: list[str]) -> list[Case]:
@@ -67,9 +82,9 @@ def walk_cases(cfg: dict, strategies: list[str]) -> list[Case]:
     for s in strategies:
         ov = strategy_overrides(s)
         for seed in cfg['seeds']:
-            for vx in [0.0] + list(cfg['speeds']):
+            for vx in ([0.0] if cfg['in_place'] else []) + list(cfg['speeds']):
                 cases.append(Case(s, 'walk', seed, vx, cfg['walk_s'], settle_s=cfg['settle_s'],
-                                  walk_overrides=ov))
+                                  walk_overrides=ov, base=_base(s)))
     return cases
 
 
@@ -80,23 +95,24 @@ def push_cases(cfg: dict, strategies: list[str], impulse: float, alive: set) -> 
         ov = strategy_overrides(s)
         for vx in cfg['push_modes']:
             for d in cfg['directions']:
-                for seed in cfg['seeds']:
+                for seed in cfg['push_seeds']:
                     if (s, vx, d, seed) not in alive:
                         continue
                     for k in range(cfg['phases']):
-                        t_push = 4.0 + k * GAIT_CYCLE_S / cfg['phases']
+                        t_push = cfg['push_at_s'] + k * GAIT_CYCLE_S / cfg['phases']
                         f = impulse / 0.1
                         cases.append(Case(s, 'push', seed, vx, 30.0, push_time_s=round(t_push, 4),
                                           push_n=(f * DIRECTIONS[d][0], f * DIRECTIONS[d][1], 0.0),
                                           after_push_s=cfg['after_push_s'], walk_overrides=ov,
-                                          tag=f'{d}:{impulse:g}'))
+                                          tag=f'{d}:{impulse:g}', base=_base(s)))
     return cases
 
 
 def trace_cases(strategies: list[str]) -> list[Case]:
     """One lateral push (0.7 N s to the left, in place) per strategy, with traces."""
     return [Case(s, 'push', 0, 0.0, 30.0, push_time_s=4.0, push_n=(0.0, 7.0, 0.0),
-                 after_push_s=2.0, walk_overrides=strategy_overrides(s), tag='trace')
+                 after_push_s=2.0, walk_overrides=strategy_overrides(s), tag='trace',
+                 base=_base(s))
             for s in strategies]
 
 
@@ -163,7 +179,7 @@ def run_battery(cfg: dict, strategies: list[str], runner: Runner) -> dict:
     """All cases of the battery; returns {'walk': [...], 'push': [...], 'trace': [...]}."""
     walk = runner.run(walk_cases(cfg, strategies), 'walk')
     alive = {(s, vx, d, seed) for s in strategies for vx in cfg['push_modes']
-             for d in cfg['directions'] for seed in cfg['seeds']}
+             for d in cfg['directions'] for seed in cfg['push_seeds']}
     pushes, passed = [], {}
     for level in cfg['impulses']:
         res = runner.run(push_cases(cfg, strategies, level, alive), f'push {level:g} N s')
@@ -216,7 +232,7 @@ def table(cfg: dict, strategies: list[str], results: dict) -> list[dict]:
         row['fell_in_place'] = sum(not r['survived'] for r in inplace)
         for vx in cfg['push_modes']:
             levels = [passed.get((s, vx, d, seed), 0.0) for d in cfg['directions']
-                      for seed in cfg['seeds']]
+                      for seed in cfg['push_seeds']]
             row[f'push_{vx:g}_Ns'] = float(min(levels)) if levels else math.nan
         ref = by_v.get(0.2) or by_v.get(max(by_v)) or []
         row['margin_ref_vx'] = ref[0]['case']['vx'] if ref else math.nan
@@ -233,8 +249,10 @@ def table(cfg: dict, strategies: list[str], results: dict) -> list[dict]:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog='nao_compare', description=__doc__.splitlines()[0])
     ap.add_argument('--quick', action='store_true', help='reduced battery (tests)')
-    ap.add_argument('--strategies', nargs='+', default=list(STRATEGIES), choices=STRATEGIES)
+    ap.add_argument('--strategies', nargs='+', default=list(ROWS), choices=ROWS)
     ap.add_argument('--seeds', nargs='+', type=int, default=[0, 1])
+    ap.add_argument('--push-seeds', nargs='+', type=int, default=None,
+                    help='seeds of the push ladder (default: --seeds)')
     ap.add_argument('--speeds', nargs='+', type=float,
                     default=[0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4])
     ap.add_argument('--walk-s', type=float, default=10.0, help='walking time per run [s]')

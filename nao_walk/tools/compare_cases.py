@@ -48,6 +48,7 @@ class Case:
     after_push_s: float = 2.5
     walk_overrides: tuple = field(default_factory=tuple)   # ((section, key, value), ...)
     tag: str = ''
+    base: str = ''     # walking model (nao_walk.strategies) when ``strategy`` names a variant
 
     @property
     def key(self) -> str:
@@ -101,7 +102,7 @@ def run_case(case: Case, trace: bool = False) -> dict:
     wall0 = time.perf_counter()
     sim = SimRobot(SimConfig.load(noise_seed=int(case.seed)))
     ctl = WalkController(WalkConfig.load(_overrides(case)))
-    model = install_strategy(ctl, case.strategy)
+    model = install_strategy(ctl, case.base or case.strategy)
     model_us: list[float] = []
     inner_update = model.update
 

@@ -68,7 +68,7 @@ def write_report(out: Path, command: str, cfg: dict, rows: list[dict], results: 
 
     md = '\n'.join([
         '# nao_compare', '', f'Command: `{command}`', '',
-        f'Battery: seeds {cfg["seeds"]}, speeds {cfg["speeds"]} m/s for {cfg["walk_s"]} s, '
+        f'Battery: seeds {cfg["seeds"]} (pushes {cfg.get("push_seeds", cfg["seeds"])}), speeds {cfg["speeds"]} m/s for {cfg["walk_s"]} s, '
         f'pushes {cfg["impulses"]} N s (0.1 s) x {len(cfg["directions"])} directions x '
         f'{cfg["phases"]} phases, modes {cfg["push_modes"]} m/s; wall {wall_s:.0f} s.', '',
         markdown_table(rows), '',
