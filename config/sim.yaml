@@ -80,6 +80,7 @@ realtime_factor: 1.0             # realtime mode: sim seconds per wall second
 viewer: false                    # passive MuJoCo viewer (needs DISPLAY)
 publish_ground_truth: true
 # node-only (not in SimConfig):
+start_on_request: false          # lockstep: hold cycle 0 until /sim/start is called (nao_scenario: identical runs)
 startup_wait_s: 0.0              # lockstep: wait up to this long [wall s] for a controller before cycle 0
 record_path: ''                  # '' = off; a directory (PNG frames) or *.mp4 (needs ffmpeg)
 record_every_n: 4                # record every n-th DCM cycle (4 -> 25 fps)

@@ -4,8 +4,11 @@ Every DCM cycle it publishes /clock, /joint_states, /imu, /fsr and /sim/ground_t
 with the sim time of the cycle (topics without subscribers are skipped), then steps the
 simulation one cycle; /diagnostics (lockstep answered/missed/rejected counters) every 100 cycles. Commands arrive on
 /joint_commands and /joint_stiffness (JointTrajectory, see :mod:`nao_sim_bridge.ros_convert` for
-the mapping and the header.frame_id mode convention), pushes on /sim/push, /sim/reset
-(std_srvs/Trigger) puts the robot back into the standing pose (the clock keeps running).
+the mapping and the header.frame_id mode convention), pushes on /sim/push (format in
+:mod:`nao_walk.interfaces.push`; a push stamped in the future starts at the first cycle that
+reaches its stamp, so scheduled pushes act at the same cycle in every run), /sim/reset
+(std_srvs/Trigger) puts the robot back into the standing pose (the clock keeps running). With
+``start_on_request`` the clock holds at 0 until /sim/start (std_srvs/Trigger) is called.
 
 Clock modes (ROS parameter ``clock_mode``):
 
@@ -21,6 +24,7 @@ Clock modes (ROS parameter ``clock_mode``):
 """
 from __future__ import annotations
 
+import bisect
 import os
 import signal
 import time
@@ -46,15 +50,19 @@ from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
 from nao_walk.description.resources import load_config
+from nao_walk.description.transforms import yaw_of_quaternion_wxyz
+from nao_walk.interfaces.push import heading_to_world
 from nao_sim_bridge.dcm_engine import Channel
 from nao_sim_bridge.ros_convert import (GroundTruthMessages, MessageError, SensorMessages,
-                                        diagnostics_message,
-                                        ns_to_stamp, push_command, trajectory_command)
+                                        PushCommand, diagnostics_message,
+                                        push_command, trajectory_command)
+from nao_walk.interfaces.stamps import ns_to_stamp
 from nao_sim_bridge.sim_config import NODE_KEYS, SimConfigError, from_mapping
 from nao_sim_bridge.sim_model import SimModelError
 from nao_sim_bridge.sim_robot import SimRobot
 
 RECENT_STAMPS = 100
+MAX_PENDING_PUSHES = 1000    # scheduled pushes held at once (more are rejected)
 
 
 class SimBridgeNode(Node):
@@ -102,6 +110,7 @@ class SimBridgeNode(Node):
         # stiffness and pushes before the position answer that triggers the step.
         self.create_subscription(JointTrajectory, '/joint_stiffness', self._on_stiffness, reliable)
         self.create_subscription(WrenchStamped, '/sim/push', self._on_push, reliable)
+        self.create_service(Trigger, '/sim/start', self._on_start)
         self.create_subscription(JointTrajectory, '/joint_commands', self._on_commands, reliable)
         self.create_service(Trigger, '/sim/reset', self._on_reset)
         self.sensor_msgs = SensorMessages(self.robot.joint_names, self.robot.fsr_names,
@@ -125,6 +134,10 @@ class SimBridgeNode(Node):
         self._recorder = None
         self._record_every = max(1, int(node_only['record_every_n']))
         self._startup_wait_s = float(node_only['startup_wait_s'])
+        self._start_on_request = bool(node_only['start_on_request'])
+        self._start_requested = False
+        self._pending_pushes: list[tuple[int, int, PushCommand]] = []   # (stamp_ns, seq, push)
+        self._push_seq = 0
         if node_only['record_path']:
             from nao_sim_bridge.render import RenderError, RunRecorder
             try:
@@ -194,14 +207,49 @@ class SimBridgeNode(Node):
         self._callbacks += 1
         try:
             push = push_command(msg, self.config.default_push_body)
-            if push.is_clear:
-                self.robot.clear_push()
-            else:
-                self.robot.push(push.force, push.body, push.duration_s, push.torque)
-                self.get_logger().info(f'push {push.force} N at {push.body} for '
-                                       f'{push.duration_s if push.duration_s else "until cleared"}')
-        except (MessageError, KeyError) as exc:
+        except MessageError as exc:
             self._reject(f'push ignored: {exc}')
+            return
+        if push.stamp_ns > self.robot.time_ns:
+            if len(self._pending_pushes) >= MAX_PENDING_PUSHES:
+                self._reject(f'push ignored: {MAX_PENDING_PUSHES} pushes already scheduled')
+                return
+            self._push_seq += 1
+            bisect.insort(self._pending_pushes, (push.stamp_ns, self._push_seq, push))
+            return
+        self._start_push(push)
+
+    def _start_push(self, push: PushCommand) -> None:
+        """Apply a push now (a heading-frame force turns with the torso's current yaw)."""
+        if push.is_clear:
+            self.robot.clear_push()
+            return
+        force, torque = push.force, push.torque
+        if push.axes == 'heading':
+            yaw = yaw_of_quaternion_wxyz(self.robot.data.xquat[self.robot.sim.base_body])
+            force, torque = heading_to_world(force, yaw), heading_to_world(torque, yaw)
+        try:
+            self.robot.push(force, push.body, push.duration_s, torque)
+        except KeyError as exc:
+            self._reject(f'push ignored: {exc}')
+            return
+        self.get_logger().info(f'push {tuple(round(f, 3) for f in force)} N at {push.body} for '
+                               f'{push.duration_s if push.duration_s else "until cleared"} '
+                               f'at t = {self.robot.time_s:.3f} s')
+
+    def _start_due_pushes(self) -> None:
+        """Scheduled pushes whose stamp the simulation time has reached act in this cycle."""
+        now = self.robot.time_ns
+        while self._pending_pushes and self._pending_pushes[0][0] <= now:
+            self._start_push(self._pending_pushes.pop(0)[2])
+
+    def _on_start(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        self._callbacks += 1
+        response.success = not self._start_requested
+        response.message = ('simulation starts' if response.success
+                            else f'already running (t = {self.robot.time_s:.3f} s)')
+        self._start_requested = True
+        return response
 
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         self._callbacks += 1
@@ -321,6 +369,7 @@ class SimBridgeNode(Node):
         # (an empty spin costs ~0.2 ms).
         if self._others or (self._controller and self._free) or self.robot.cycle % 10 == 0:
             self._drain(executor)
+        self._start_due_pushes()
         self.advance()
 
     def run(self, executor: SingleThreadedExecutor) -> None:
@@ -332,9 +381,20 @@ class SimBridgeNode(Node):
             while rclpy.ok() and not _STOP['requested']:
                 executor.spin_once(timeout_sec=0.1)
             return
-        self.wait_for_controller(executor, self._startup_wait_s)
+        if self._start_on_request:
+            self.wait_for_start(executor)
+        else:
+            self.wait_for_controller(executor, self._startup_wait_s)
         while rclpy.ok() and not _STOP['requested']:
             self.lockstep_cycle(executor)
+
+    def wait_for_start(self, executor: SingleThreadedExecutor) -> None:
+        """Before cycle 0: hold the clock at 0 until /sim/start is called (the caller has checked
+        that the whole graph is matched), so every run starts from the same state."""
+        self.get_logger().info('holding cycle 0 until /sim/start')
+        while not self._start_requested and rclpy.ok() and not _STOP['requested']:
+            executor.spin_once(timeout_sec=0.05)
+        self.get_logger().info('/sim/start: starting lockstep')
 
     def wait_for_controller(self, executor: SingleThreadedExecutor, timeout_s: float) -> bool:
         """Before cycle 0: wait up to ``timeout_s`` wall seconds until a controller publishes
@@ -361,6 +421,7 @@ class SimBridgeNode(Node):
 
     def _realtime_tick(self) -> None:
         self.publish_cycle()
+        self._start_due_pushes()
         self.advance()
 
     def close(self) -> None:

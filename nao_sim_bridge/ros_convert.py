@@ -27,22 +27,14 @@ from sensor_msgs.msg import Imu, JointState
 from trajectory_msgs.msg import JointTrajectory
 
 from nao_sim_bridge.dcm_engine import Mode
+from nao_walk.interfaces.push import PushFormatError, parse_push_frame
+from nao_walk.interfaces.stamps import stamp_to_ns
 
 _MODES = {m.value.lower(): m for m in Mode}
 
 
 class MessageError(ValueError):
     """A message cannot be translated (the reason is in the text)."""
-
-
-def ns_to_stamp(ns: int) -> Time:
-    """builtin_interfaces/Time of integer nanoseconds."""
-    return Time(sec=int(ns // 1_000_000_000), nanosec=int(ns % 1_000_000_000))
-
-
-def stamp_to_ns(stamp: Time) -> int:
-    """Integer nanoseconds of a builtin_interfaces/Time."""
-    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 
 
 def duration_to_s(duration) -> float:
@@ -88,12 +80,16 @@ def trajectory_command(msg: JointTrajectory) -> TrajectoryCommand:
 
 @dataclass(frozen=True)
 class PushCommand:
-    """A push: force/torque in world axes at ``body``; ``duration_s`` None = until cleared."""
+    """A push at ``body``: force [N] / torque [N m] in ``axes`` ('world' or 'heading', see
+    :mod:`nao_walk.interfaces.push`); ``duration_s`` None = until cleared; ``stamp_ns`` = start
+    [ns of sim time] (0 = at once)."""
 
     body: str
     force: tuple[float, float, float]
     torque: tuple[float, float, float]
     duration_s: float | None
+    axes: str = 'world'
+    stamp_ns: int = 0
 
     @property
     def is_clear(self) -> bool:
@@ -101,23 +97,17 @@ class PushCommand:
 
 
 def push_command(msg: WrenchStamped, default_body: str = 'base_link') -> PushCommand:
-    """Translate a WrenchStamped (frame_id ``body[@duration_s]``)."""
-    frame = msg.header.frame_id.strip()
-    body, _, dur = frame.partition('@')
-    duration = None
-    if dur:
-        try:
-            duration = float(dur)
-        except ValueError:
-            raise MessageError(f'push duration {dur!r} in frame_id {frame!r} is not a number') \
-                from None
-        if not math.isfinite(duration) or duration <= 0:
-            raise MessageError(f'push duration must be > 0 s, got {dur!r}')
+    """Translate a WrenchStamped (frame_id ``body[@duration_s][@axes]``)."""
+    try:
+        frame = parse_push_frame(msg.header.frame_id)
+    except PushFormatError as exc:
+        raise MessageError(str(exc)) from None
     f = (msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z)
     t = (msg.wrench.torque.x, msg.wrench.torque.y, msg.wrench.torque.z)
     if not all(math.isfinite(v) for v in f + t):
         raise MessageError('push wrench is not finite')
-    return PushCommand(body.strip() or default_body, f, t, duration)
+    stamp_ns = stamp_to_ns(msg.header.stamp)
+    return PushCommand(frame.body or default_body, f, t, frame.duration_s, frame.axes, stamp_ns)
 
 
 class SensorMessages:

@@ -14,7 +14,7 @@ from typing import Any, Mapping
 from nao_walk.description.resources import load_config
 
 
-NODE_KEYS = ('startup_wait_s', 'record_path', 'record_every_n')
+NODE_KEYS = ('start_on_request', 'startup_wait_s', 'record_path', 'record_every_n')
 """Keys of config/sim.yaml that only the ROS node uses (not SimConfig fields)."""
 
 

@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from nao_walk.description.mujoco_spec import FREE_JOINT, spec_from_urdf
+from nao_walk.description.names import FSR_NAMES
 from nao_walk.description.robot_model import JOINT_NAMES
 from nao_sim_bridge.sim_config import SimConfig
 
@@ -34,8 +35,6 @@ Array = NDArray[np.float64]
 
 MIMIC_JOINT = 'RHipYawPitch'
 MASTER_JOINT = 'LHipYawPitch'
-FSR_NAMES: tuple[str, ...] = ('LFsrFL', 'LFsrFR', 'LFsrRL', 'LFsrRR',
-                              'RFsrFL', 'RFsrFR', 'RFsrRL', 'RFsrRR')
 FOOT_BODIES = ('l_ankle', 'r_ankle')
 FLOOR_GEOM = 'floor'
 _LEG_PARTS = ('Hip', 'Knee', 'Ankle')

@@ -30,7 +30,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from nao_walk.description.resources import load_config
+from nao_walk.description.names import standing_posture
 from nao_walk.description.robot_model import JOINT_NAMES
 from nao_sim_bridge.dcm_engine import Channel, CommandResult, DcmEngine, Mode
 from nao_sim_bridge.dead_time import DeadTimeQueue
@@ -38,7 +38,8 @@ from nao_sim_bridge.ground_truth import ContactReader, GroundTruth, is_fallen, r
 from nao_sim_bridge.ground_truth import torso_tilt
 from nao_sim_bridge.sensors import SensorNoise
 from nao_sim_bridge.sim_config import SimConfig
-from nao_sim_bridge.sim_model import FSR_NAMES, ServoBank, SimModel, build
+from nao_sim_bridge.sim_model import ServoBank, SimModel, build
+from nao_walk.description.names import FSR_NAMES
 
 Array = NDArray[np.float64]
 N_JOINTS = len(JOINT_NAMES)
@@ -59,10 +60,6 @@ class SensorFrame:
     fsr: Array              # (8,) cell forces [N] LFsrFL..RFsrRR
 
 
-def standing_posture() -> Array:
-    """26-vector of ``config/robot.yaml`` standing_posture.joints_rad (JOINT_NAMES order)."""
-    joints = load_config('robot')['standing_posture']['joints_rad']
-    return np.array([float(joints[n]) for n in JOINT_NAMES])
 
 
 class SimRobot:

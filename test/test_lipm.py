@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from nao_walk.lipm import phase as lipm
 from nao_walk.lipm import alternative as lipm_alternative
 from nao_walk.lipm import exact_flow as lipm_flow
 from nao_walk.lipm import types as lipm_types

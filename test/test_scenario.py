@@ -87,10 +87,10 @@ def test_stand_run_summary_and_ground_truth(stand_run):
     assert all(abs((b - a) - 0.01) < 1e-6 for a, b in zip(t, t[1:]))
     z = [float(r[3]) for r in rows[1:]]
     assert min(z) > 0.25                                             # torso stays up
-    # the bridge applied the push (frame_id body@duration protocol)
+    # the bridge applied the push (frame_id body@duration@axes, nao_walk.interfaces.push)
     bridge_log = (run_dir / 'logs' / 'sim_bridge.log').read_text()
     pushes = [line for line in bridge_log.splitlines() if ' push (' in line]
-    assert len(pushes) == 1 and pushes[0].endswith(' N at base_link for 0.1')
+    assert len(pushes) == 1 and ' N at base_link for 0.1 at t = ' in pushes[0]
     fx, fy, fz = (float(v) for v in pushes[0].split('push (')[1].split(')')[0].split(','))
     assert (fx, fy, fz) == pytest.approx((0.0, 5.0, 0.0), abs=1e-3)
 
@@ -105,7 +105,6 @@ def test_stand_run_bag_recorded_inside_the_run_dir(stand_run):
               for t in meta['rosbag2_bagfile_information']['topics_with_message_count']}
     assert counts.get('/sim/push') == 1
     assert counts.get('/sim/ground_truth/torso', 0) >= 290
-    assert counts.get('/cmd_vel', 0) >= 25                           # 10 Hz for 3 s
 
 
 def test_bad_scenario_exits_2_without_a_run_dir(tmp_path: Path):

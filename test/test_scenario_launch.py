@@ -7,7 +7,7 @@ from pathlib import Path
 
 import yaml
 
-from nao_walk.scenario import launch
+from nao_walk.scenario import launch, node_table
 from nao_walk.scenario.spec import parse_scenario
 
 from scenario_cases import good
@@ -21,7 +21,7 @@ def test_default_node_table():
         ('walking_engine', 'nao_walk.nodes.walking_engine_node', 'walking', True),
         ('kinematics', 'nao_walk.nodes.kinematics_node', 'walking', True),
         ('nao_logger', 'nao_logger.logger_node', 'logger', True)]
-    assert launch.NODE_NAMES == tuple(n.name for n in launch.DEFAULT_NODES)
+    assert node_table.NODE_NAMES == tuple(n.name for n in launch.DEFAULT_NODES)
 
 
 def test_node_selection_parameters_and_params_file(tmp_path: Path):

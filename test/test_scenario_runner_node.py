@@ -1,5 +1,6 @@
-"""The nao_scenario runner node in the test process, fed by hand-made messages: arming, the 10 Hz
-sim-time /cmd_vel cadence, timeline events (cmd_vel, push, kill, start, stop), recording, done."""
+"""The nao_scenario runner node in the test process, fed by hand-made messages: the timeline sent
+ahead with sim-time stamps, the 10 Hz record of the command, events noted as their time passes
+(cmd_vel, push, kill, start, stop), recording, done."""
 from __future__ import annotations
 
 import math
@@ -66,6 +67,14 @@ def runner():
     rclpy.try_shutdown()
 
 
+def capture(node) -> list:
+    """Messages the node sends on its scheduled-request and push publishers."""
+    sent: list = []
+    node.pub_sched.publish = sent.append
+    node.pub_push.publish = sent.append
+    return sent
+
+
 def play(node, cycles: int) -> None:
     """Ground-truth cycles every 10 ms of sim time from T0_NS; the torso moves 1 mm per cycle."""
     for i in range(cycles):
@@ -84,7 +93,15 @@ def test_nothing_is_recorded_before_the_node_is_armed(runner):
 
 def test_timeline_cadence_and_recording(runner, capsys):
     node, graph = runner
-    node.armed = True
+    sent = capture(node)
+    node.schedule(T0_NS)
+    # the whole timeline is sent at once, each request stamped with its sim time
+    stamps = [m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec for m in sent]
+    assert stamps == [T0_NS + int(t * 1e9) for t in (0.25, 0.3, 0.6, 0.8)]
+    assert [m.header.frame_id for m in sent] == ['velocity', 'base_link@0.1@heading', 'start',
+                                                 'stop']
+    assert (sent[0].twist.linear.x, sent[0].twist.angular.z) == (0.2, 0.1)
+    assert (sent[1].wrench.force.x, sent[1].wrench.force.y) == (0.0, 10.0)   # heading axes
     play(node, 101)                                   # t = 0.00 .. 1.00 s
     assert node.t0_ns == T0_NS and node.done and node.gt_count == 101
     assert len(node.rec.torso) == 101
@@ -105,9 +122,8 @@ def test_timeline_cadence_and_recording(runner, capsys):
     assert cmd_entry['cmd_vel'] == [0.2, 0.0, 0.1] and stop_entry['cmd_vel'] == [0.0, 0.0, 0.0]
     assert kill_entry['node'] == 'kinematics' and kill_entry['killed'] is True
     assert graph.kills == [('kinematics', pytest.approx(0.5))]
-    assert start_entry['service'] == '/walk/start not available'       # no walking_engine here
-    assert 'service' not in stop_entry
-    # the push is sent in world axes: left of a robot facing +y is world -x
+    assert start_entry['kind'] == 'start' and stop_entry['kind'] == 'stop'
+    # the push record is in world axes: left of a robot facing +y is world -x
     assert push_entry['force_world_N'] == pytest.approx([-10.0, 0.0, 0.0], abs=1e-12)
     (rec,) = node.rec.pushes
     assert (rec.time_s, rec.duration_s, rec.force_N, rec.direction) == \
@@ -123,7 +139,8 @@ def test_timeline_cadence_and_recording(runner, capsys):
 
 def test_topic_callbacks_record_with_scenario_time(runner):
     node, _ = runner
-    node.armed = True
+    capture(node)
+    node.schedule(T0_NS)
     play(node, 11)                                    # t = 0.10 s
     node._point(node.rec.com, point(T0_NS + 50_000_000, 0.01, -0.02))
     node._point(node.rec.zmp, point(T0_NS - 50_000_000, 0.0, 0.0))    # before t = 0: dropped

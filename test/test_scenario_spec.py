@@ -7,6 +7,7 @@ import pytest
 import yaml
 
 from nao_walk.scenario import launch as scenario_launch
+from nao_walk.scenario import node_table
 from nao_walk.scenario import spec
 from nao_walk.scenario import types as scenario_types
 from nao_walk.scenario.spec import ScenarioError, parse_scenario
@@ -81,7 +82,7 @@ def test_kill_event():
     ({'timeline': [{'t_s': 1, 'kill': 'rviz'}]}, 'kill: expected a node name other than'),
     ({'nodes': ['sim_bridge'], 'timeline': [{'t_s': 1, 'kill': 'kinematics'}]},
      'kill: kinematics is not in nodes'),
-    ({'services': {'start': 'walking_engine/start'}}, 'expected an absolute service name'),
+    ({'services': {'start': '/walk/start'}}, 'unknown key'),
 ])
 def test_bad_scenarios_are_rejected_with_the_field_named(changes, message):
     with pytest.raises(ScenarioError) as err:
@@ -136,9 +137,10 @@ def test_load_errors_name_the_file(tmp_path: Path):
 
 def test_moved_names_are_re_exported_unchanged():
     """``from nao_walk.scenario.spec import X`` keeps working for the names that moved out."""
-    moved = {scenario_types: ('DEFAULT_SERVICES', 'CmdVel', 'Push', 'Event', 'Scenario',
+    moved = {scenario_types: ('CmdVel', 'Push', 'Event', 'Scenario',
                               'Timeline'),
-             scenario_launch: ('NodeEntry', 'DEFAULT_NODES', 'NODE_NAMES', 'select_nodes',
+             node_table: ('NodeEntry', 'DEFAULT_NODES', 'NODE_NAMES'),
+             scenario_launch: ('select_nodes',
                                'node_parameters', 'params_yaml', 'node_command',
                                'random_domain_id', 'child_env', 'wall_timeout_s', 'run_dir_name',
                                'default_runs_dir')}

@@ -9,7 +9,7 @@ import yaml
 
 from nao_walk.scenario import spec
 from nao_walk.scenario.spec import parse_scenario
-from nao_walk.scenario.types import DEFAULT_SERVICES, CmdVel, Event, Push, Scenario, Timeline
+from nao_walk.scenario.types import CmdVel, Event, Push, Scenario, Timeline
 
 from scenario_cases import GOOD, good
 
@@ -49,7 +49,8 @@ def test_push_directions_impulse_and_world_force():
     assert push.force_world(0.0) == pytest.approx((0.0, 30.0, 0.0))
     # heading frame: robot turned +90 deg -> its left is world -x
     assert push.force_world(math.pi / 2) == pytest.approx((-30.0, 0.0, 0.0), abs=1e-12)
-    assert push.frame_id() == 'base_link@0.1'
+    assert push.frame_id() == 'base_link@0.1@heading'          # the bridge turns it with the torso
+    assert push.force_vector() == pytest.approx((0.0, 30.0, 0.0))
     frontal = spec._push({'force_N': 20, 'duration_s': 0.2, 'direction': 'frontal'}, 'p')
     assert frontal.force_world(0.0) == pytest.approx((-20.0, 0.0, 0.0))
     vec = spec._push({'force_N': 10, 'duration_s': 0.1, 'direction': [3, 4, 0], 'frame': 'world',
@@ -61,7 +62,6 @@ def test_push_directions_impulse_and_world_force():
 def test_scenario_defaults_and_direct_construction():
     s = Scenario(name='bare', duration_s=5.0, events=())
     assert s.clock_mode == 'lockstep' and s.survive_window_s == 3.0 and s.goal_pose is None
-    assert s.services == DEFAULT_SERVICES and s.services is not DEFAULT_SERVICES
     assert s.nodes == ('sim_bridge', 'state_estimator', 'lipm_model', 'walking_engine',
                        'kinematics', 'nao_logger')
     assert s.pushes == [] and s.walking_interval() is None and s.command_at(3.0).is_zero

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from nao_sim_bridge.sim_config import SimConfig
-from nao_sim_bridge.sim_model import FSR_NAMES, MIMIC_JOINT, ServoBank, build
+from nao_sim_bridge.sim_model import MIMIC_JOINT, ServoBank, build
+from nao_walk.description.names import FSR_NAMES
 from nao_walk.description.robot_model import JOINT_NAMES
 
 

@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from nao_sim_bridge.sim_config import SimConfig
-from nao_sim_bridge.sim_robot import SimRobot, standing_posture
+from nao_sim_bridge.sim_robot import SimRobot
+from nao_walk.description.names import standing_posture
 from nao_walk.description.robot_model import JOINT_NAMES
 from nao_walk.description.transforms import quaternion_to_matrix
 

@@ -7,8 +7,8 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from nao_sim_bridge.dcm_engine import Mode
 from nao_sim_bridge.ros_convert import (GroundTruthMessages, MessageError, SensorMessages,
-                                        ns_to_stamp, parse_mode, push_command, stamp_to_ns,
-                                        trajectory_command)
+                                        parse_mode, push_command, trajectory_command)
+from nao_walk.interfaces.stamps import ns_to_stamp, stamp_to_ns
 from nao_sim_bridge.sim_config import SimConfig
 from nao_sim_bridge.sim_robot import SimRobot
 

@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from nao_walk.lipm.phase import Side
-from nao_walk.estimation.support_foot import (FSR_NAMES, Contact, SupportFootDetector, SupportFootError,
+from nao_walk.description.names import FSR_NAMES
+from nao_walk.estimation.support_foot import (Contact, SupportFootDetector, SupportFootError,
                                    SupportParams, foot_cop)
 
 POS = np.array([[0.07025, 0.0299], [0.07025, -0.0231], [-0.03025, 0.0299], [-0.02965, -0.0191],

@@ -4,7 +4,7 @@ import pytest
 
 from nao_walk.description import transforms as tf
 from nao_walk.kinematics.whole_body_ik import BodyTargets, WholeBodyIk, WholeBodyIkError
-from nao_walk.kinematics.walk_kinematics import standing_posture
+from nao_walk.description.names import standing_posture
 
 
 @pytest.fixture(scope='module')

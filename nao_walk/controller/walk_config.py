@@ -8,7 +8,7 @@ keys (a typo must not silently keep a default).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 
 from nao_walk.estimation.com_filter import ComFilterParams
 from nao_walk.gait.engine import GaitParams

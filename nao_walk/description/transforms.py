@@ -166,3 +166,17 @@ def quaternion_to_matrix(wxyz: ArrayLike) -> NDArray[np.float64]:
         [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
         [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
     ])
+
+
+# Quaternion order: this project computes with (w, x, y, z) (MuJoCo's order); ROS messages
+# (geometry_msgs/Quaternion) carry (x, y, z, w) -- convert at the message boundary only.
+
+def yaw_of_quaternion_wxyz(wxyz: ArrayLike) -> float:
+    """Yaw [rad] (rotation about world z, ZYX convention) of a unit quaternion (w, x, y, z)."""
+    w, x, y, z = (float(v) for v in wxyz)
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def quaternion_wxyz_of_yaw(yaw: float) -> tuple[float, float, float, float]:
+    """(w, x, y, z) of a rotation by ``yaw`` [rad] about z."""
+    return math.cos(yaw / 2.0), 0.0, 0.0, math.sin(yaw / 2.0)

@@ -232,7 +232,7 @@ class ComEstimator:
                gait_side: Side | None = None, origin_xy: tuple[float, float] | None = None,
                accel: ArrayLike | None = None, frame: str = 'fsr') -> ComEstimate:
         """One cycle. ``com_in_torso`` (3,) [m], sole transforms 4x4 in torso coordinates,
-        ``gyro`` (3,) [rad/s], ``fsr`` (8,) [N] in :data:`support_foot.FSR_NAMES` order,
+        ``gyro`` (3,) [rad/s], ``fsr`` (8,) [N] in :data:`nao_walk.description.names.FSR_NAMES` order,
         ``gait_side`` = the walking engine's support side, ``origin_xy`` = the pendulum origin
         (None in double support). NaN/inf in any input skips that correction, never raises.
 

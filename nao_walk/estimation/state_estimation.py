@@ -24,11 +24,11 @@ from nao_walk.estimation.com_filter import ComEstimator, ComFilterParams
 from nao_walk.kinematics.body import Kinematics
 from nao_walk.lipm.phase import ComState, Side, Step
 from nao_walk.estimation.odometry import planar_step
-from nao_walk.estimation.support_foot import FSR_NAMES, SupportParams
+from nao_walk.description.names import FSR_NAMES
+from nao_walk.estimation.support_foot import SupportParams
 from nao_walk.estimation.tilt_filter import TiltFilterParams
 
 Array = NDArray[np.float64]
-SOLE = {Side.LEFT: 'l_sole', Side.RIGHT: 'r_sole'}
 
 
 @dataclass(frozen=True)
@@ -62,14 +62,14 @@ class StateEstimator:
                  support_params: SupportParams | None = None) -> None:
         self.kin = kinematics if kinematics is not None else Kinematics()
         fsr_xy = [self.kin.frame(np.zeros(len(self.kin.lower)), n)[:2, 3] for n in FSR_NAMES]
-        soles = [self.kin.frame(np.zeros(len(self.kin.lower)), SOLE[s])[:2, 3]
+        soles = [self.kin.frame(np.zeros(len(self.kin.lower)), s.sole_frame)[:2, 3]
                  for s in (Side.LEFT,) * 4 + (Side.RIGHT,) * 4]
         # FSR cell positions in their sole frame (zero pose: all frames share the torso axes)
         self.fsr_positions = np.array(fsr_xy) - np.array(soles)
         self.pipeline = ComEstimator(com_params, tilt_params, support_params,
                                      fsr_positions=self.fsr_positions)
         self._t_prev: float | None = None
-        self._idx = {s: self.kin.index[n] for s, n in SOLE.items()}
+        self._idx = {s: self.kin.index[s.sole_frame] for s in Side}
 
     def reset(self) -> None:
         p = self.pipeline

@@ -26,7 +26,6 @@ from numpy.typing import ArrayLike
 from nao_walk.lipm.phase import Side
 from nao_walk.description.params import config_defaults
 
-FSR_NAMES = ('LFsrFL', 'LFsrFR', 'LFsrRL', 'LFsrRR', 'RFsrFL', 'RFsrFR', 'RFsrRL', 'RFsrRR')
 
 
 class SupportFootError(ValueError):

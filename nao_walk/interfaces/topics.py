@@ -74,6 +74,8 @@ GAIT_COMMAND = '/walk/gait_command'
 SUPPORT_FOOT = '/walk/support_foot'
 TORSO_TILT = '/walk/torso_tilt'
 CMD_VEL = '/cmd_vel'
+CMD_VEL_STAMPED = '/cmd_vel_stamped'
+SIM_START = '/sim/start'
 
 TOPIC_TYPES: dict[str, str] = {
     GT_TORSO: 'nav_msgs/msg/Odometry',
@@ -87,6 +89,7 @@ TOPIC_TYPES: dict[str, str] = {
     SUPPORT_FOOT: 'std_msgs/msg/Int8',
     TORSO_TILT: 'std_msgs/msg/Float64',
     CMD_VEL: 'geometry_msgs/msg/Twist',
+    CMD_VEL_STAMPED: 'geometry_msgs/msg/TwistStamped',
 }
 
 LIPM_FIELDS: tuple[str, ...] = (

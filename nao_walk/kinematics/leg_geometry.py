@@ -21,13 +21,13 @@ from dataclasses import dataclass
 from typing import Optional, Sequence
 
 import numpy as np
+from nao_walk.description.names import SIDES, SOLE_FRAME
 
-SIDES = ('left', 'right')
 LEG_JOINTS = {
     'left': ('LHipYawPitch', 'LHipRoll', 'LHipPitch', 'LKneePitch', 'LAnklePitch', 'LAnkleRoll'),
     'right': ('RHipYawPitch', 'RHipRoll', 'RHipPitch', 'RKneePitch', 'RAnklePitch', 'RAnkleRoll'),
 }
-SOLE_FRAMES = {'left': 'l_sole', 'right': 'r_sole'}
+SOLE_FRAMES = SOLE_FRAME
 
 Rot9 = tuple[float, ...]
 """Rotation matrix as a row-major 9-tuple (r00, r01, r02, r10, ..., r22) [-]."""

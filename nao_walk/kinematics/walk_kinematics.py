@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from nao_walk.kinematics.body import Kinematics
-from nao_walk.description.resources import load_config
+from nao_walk.description.names import standing_posture
 from nao_walk.description.robot_model import JOINT_NAMES
 from nao_walk.kinematics.whole_body_ik import BodyTargets, WholeBodyIk, WholeBodyResult
 
@@ -24,10 +24,6 @@ _IDX = {n: i for i, n in enumerate(JOINT_NAMES)}
 LEG_PREFIXES = ('Hip', 'Knee', 'Ankle')
 
 
-def standing_posture() -> Array:
-    """26 angles [rad] of ``config/robot.yaml`` standing_posture (JOINT_NAMES order)."""
-    joints = load_config('robot')['standing_posture']['joints_rad']
-    return np.array([float(joints[n]) for n in JOINT_NAMES])
 
 
 def apply_torso_lean(q: Array, pitch_rad: float) -> Array:

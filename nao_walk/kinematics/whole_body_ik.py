@@ -27,6 +27,7 @@ from nao_walk.description import transforms as tf
 from nao_walk.kinematics.body import Kinematics
 from nao_walk.kinematics.leg_ik import LEG_JOINTS, LegIk
 from nao_walk.description.robot_model import JOINT_NAMES
+from nao_walk.description.names import SOLE_FRAME
 
 Array = NDArray[np.float64]
 SUPPORT_SIDES = ('left', 'right')
@@ -107,7 +108,7 @@ class WholeBodyIk:
         q = np.asarray(q, dtype=float)
         frames = self.kin.forward_array(q)
         _, com_t = self.kin.com(q, frames=frames)
-        sole = frames[self.kin.index['l_sole' if support == 'left' else 'r_sole']]
+        sole = frames[self.kin.index[SOLE_FRAME[support]]]
         return tf.apply(tf.inverse(sole), com_t)
 
     def solve(self, targets: BodyTargets, q_seed: ArrayLike) -> WholeBodyResult:

@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from enum import IntEnum, IntFlag
+from nao_walk.description.names import FRAME_SIDE, SOLE_FRAME
 from nao_walk.description.params import config_defaults
 
 MAX_POSITION_M = 5.0     # plausible |x|, |y| of the CoM relative to the support foot [m]
@@ -38,6 +39,19 @@ class Side(IntEnum):
     def other(self) -> 'Side':
         """The opposite support side."""
         return Side(-int(self))
+
+    @property
+    def sole_frame(self) -> str:
+        """The sole frame of this side ('l_sole' / 'r_sole')."""
+        return SOLE_FRAME['left' if self is Side.LEFT else 'right']
+
+    @classmethod
+    def of_frame(cls, frame: str) -> 'Side':
+        """The side of a sole frame name; LipmError for any other frame."""
+        side = FRAME_SIDE.get(frame)
+        if side is None:
+            raise LipmError(f'{frame!r} is not a sole frame ({", ".join(FRAME_SIDE)})')
+        return cls.LEFT if side == 'left' else cls.RIGHT
 
 
 class Status(IntFlag):

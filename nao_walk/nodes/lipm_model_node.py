@@ -27,11 +27,13 @@ from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from nao_walk.interfaces import topics as wt
 from nao_walk.nodes.cycle_gate import CycleGate
 from nao_walk.lipm.phase import ComState, Side
+
+SIDE_OF_FRAME = {s.sole_frame: s for s in Side}
 from nao_walk.nodes.lipm_msg import LipmMessageError, pack, unpack_command
 from nao_walk.lipm.pendulum_model import GaitCommand, PendulumModel, PendulumOutput
-from nao_walk.nodes.ros_io import CONTROL_QOS, spin_node, stamp_ns, walk_config_parameters
+from nao_walk.nodes.ros_io import CONTROL_QOS, spin_node, walk_config_parameters
+from nao_walk.interfaces.stamps import stamp_to_ns
 
-FRAME_SIDE = {'l_sole': Side.LEFT, 'r_sole': Side.RIGHT}
 
 
 class LipmModelNode(Node):
@@ -64,13 +66,13 @@ class LipmModelNode(Node):
             self._run(*item)
 
     def _on_com_state(self, msg: Odometry) -> None:
-        side = FRAME_SIDE.get(msg.header.frame_id)
+        side = SIDE_OF_FRAME.get(msg.header.frame_id)
         p, v = msg.pose.pose.position, msg.twist.twist.linear
         com = ComState(p.x, p.y, v.x, v.y)
         if side is None or not com.is_plausible():
             self._reject(f'/walk/com_state (frame {msg.header.frame_id!r} or values)')
             return
-        ns = stamp_ns(msg.header.stamp)
+        ns = stamp_to_ns(msg.header.stamp)
         self._last_com_ns = ns
         for item in self.gate.offer(ns, (ns, com, side)):
             self._run(*item)

@@ -5,24 +5,22 @@ import math
 from typing import Any, Callable
 
 import rclpy
-from builtin_interfaces.msg import Time
 from rclpy.executors import ExternalShutdownException
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 # Control topics: reliable, shallow (the newest message is the one that matters; lockstep
 # answers must not be dropped).
 CONTROL_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                          reliability=ReliabilityPolicy.RELIABLE)
+# Scheduled requests (cmd_vel_stamped): sent ahead of their stamp, every one must arrive, and a
+# subscriber that matches late still gets those already sent.
+SCHEDULE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
+                          reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
-def stamp_ns(stamp: Time) -> int:
-    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
-
-
-def stamp_s(stamp: Time) -> float:
-    return stamp.sec + stamp.nanosec * 1e-9
 
 
 def declare_section(node: Node, section: str, defaults: dict[str, Any]) -> dict[str, Any]:

@@ -39,12 +39,12 @@ from nao_walk.nodes.targets_msg import TargetsMessageError, com_and_double_suppo
 from nao_walk.lipm.phase import Side
 from nao_walk.estimation.odometry import FootstepOdometry, yaw_to_quaternion
 from nao_walk.description.robot_model import JOINT_NAMES
-from nao_walk.nodes.ros_io import (CONTROL_QOS, spin_node, stamp_ns, stamp_s,
-                              walk_config_parameters)
+from nao_walk.nodes.ros_io import CONTROL_QOS, spin_node, walk_config_parameters
+from nao_walk.interfaces.stamps import stamp_to_ns, stamp_to_s
 from nao_walk.estimation.state_estimation import StateEstimator, filter_prior_origin
-from nao_walk.estimation.support_foot import FSR_NAMES, Contact
+from nao_walk.description.names import FSR_NAMES
+from nao_walk.estimation.support_foot import Contact
 
-SOLE_FRAME = {Side.LEFT: 'l_sole', Side.RIGHT: 'r_sole'}
 
 
 def _quat(rpy) -> Quaternion:
@@ -80,7 +80,7 @@ class StateEstimatorNode(Node):
 
     # ------------------------------------------------------------------ inputs
     def _collect(self, stamp, key: str, value) -> None:
-        ns = stamp_ns(stamp)
+        ns = stamp_to_ns(stamp)
         entry = self._pending.setdefault(ns, {})
         entry[key] = value
         if len(entry) == 3:
@@ -136,7 +136,7 @@ class StateEstimatorNode(Node):
             self._reject(f'/walk/targets: {exc}')
             return
         self._double = (double, com)
-        self._feedback('targets', stamp_ns(msg.header.stamp))
+        self._feedback('targets', stamp_to_ns(msg.header.stamp))
 
     def _prior_origin(self) -> tuple[float, float] | None:
         if self._double is None or self._lipm_origin is None:
@@ -155,7 +155,7 @@ class StateEstimatorNode(Node):
     # ------------------------------------------------------------------ output
     def _process(self, stamp, entry) -> None:
         gyro, accel = entry['imu']
-        t = stamp_s(stamp)
+        t = stamp_to_s(stamp)
         est = self.estimator.update(t, entry['q'], gyro, accel, entry['fsr'], self.gait_support,
                                     self._prior_origin())
         if est.switched and self._last_other is not None:
@@ -163,7 +163,7 @@ class StateEstimatorNode(Node):
         self._last_other = est.other_sole
         com = Odometry()
         com.header.stamp = stamp
-        com.header.frame_id = SOLE_FRAME[est.support]
+        com.header.frame_id = est.support.sole_frame
         com.child_frame_id = 'com'
         com.pose.pose.position.x, com.pose.pose.position.y = est.com.x, est.com.y
         com.pose.pose.position.z = est.com_height_m

@@ -25,9 +25,10 @@ from geometry_msgs.msg import Transform, Twist
 from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 
 from nao_walk.description import transforms as tf
+from nao_walk.description.names import FRAME_SIDE, SOLE_FRAME
 
 NAMES = ('com', 'swing_sole', 'torso', 'hip_pitch_lean', 'arm_swing', 'stiffness')
-SUPPORT_FRAMES = ('l_sole', 'r_sole')
+SUPPORT_FRAMES = tuple(FRAME_SIDE)
 
 
 class TargetsMessageError(ValueError):
@@ -59,7 +60,7 @@ def encode(stamp, support: str, com, com_velocity, swing_sole: np.ndarray, torso
            double_support: bool = False) -> MultiDOFJointTrajectory:
     msg = MultiDOFJointTrajectory()
     msg.header.stamp = stamp
-    msg.header.frame_id = 'l_sole' if support == 'left' else 'r_sole'
+    msg.header.frame_id = SOLE_FRAME[support]
     msg.joint_names = list(NAMES)
     p = MultiDOFJointTrajectoryPoint()
     p.transforms = [
@@ -102,7 +103,7 @@ def decode(msg: MultiDOFJointTrajectory) -> DecodedTargets:
                                                       tr[1].translation.z])
     lean = rot(tr[3])
     return DecodedTargets(
-        support='left' if msg.header.frame_id == 'l_sole' else 'right',
+        support=FRAME_SIDE[msg.header.frame_id],
         com=(tr[0].translation.x, tr[0].translation.y, tr[0].translation.z),
         swing_sole=swing, torso_rpy=tuple(float(v) for v in tf.rotation_to_rpy(rot(tr[2]))),
         hip_pitch_lean=math.atan2(lean[0, 2], lean[0, 0]),

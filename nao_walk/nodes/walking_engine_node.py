@@ -28,8 +28,7 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
-from builtin_interfaces.msg import Time
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import Twist, TwistStamped
 from sensor_msgs.msg import Imu
 from rclpy.node import Node
 from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension, String
@@ -37,12 +36,14 @@ from std_srvs.srv import Trigger
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from nao_walk.interfaces import topics as wt
-from nao_walk.estimation.fall_detector import FallDetector, FallParams
+from nao_walk.estimation.fall_detector import FallDetector
+from nao_walk.gait.command_schedule import (CommandSchedule, CommandScheduleError, GaitRequest,
+                                            request_kind)
 from nao_walk.gait.engine import WalkingEngine, WalkTargets
 from nao_walk.controller.ik_targets import SIDE_NAME, swing_matrix, torso_rpy
 from nao_walk.nodes.lipm_msg import LipmMessageError, pack_command, unpack
-from nao_walk.nodes.ros_io import (CONTROL_QOS, declare_section, spin_node, stamp_ns, stamp_s,
-                              walk_config_parameters)
+from nao_walk.nodes.ros_io import CONTROL_QOS, SCHEDULE_QOS, spin_node, walk_config_parameters
+from nao_walk.interfaces.stamps import ns_to_stamp, stamp_to_ns, stamp_to_s
 from nao_walk.nodes.targets_msg import encode
 
 class WalkingEngineNode(Node):
@@ -63,6 +64,9 @@ class WalkingEngineNode(Node):
         self.pub_state = self.create_publisher(String, '/walk/gait_state', CONTROL_QOS)
         self.create_subscription(Float64MultiArray, wt.LIPM, self._on_lipm, CONTROL_QOS)
         self.create_subscription(Twist, wt.CMD_VEL, self._on_cmd_vel, CONTROL_QOS)
+        self.schedule = CommandSchedule()
+        self.create_subscription(TwistStamped, wt.CMD_VEL_STAMPED, self._on_cmd_vel_stamped,
+                                 SCHEDULE_QOS)
         self.create_subscription(Imu, '/imu', self._on_imu, CONTROL_QOS)
         self.create_service(Trigger, '/walk/start', self._on_start)
         self.create_service(Trigger, '/walk/stop', self._on_stop)
@@ -86,7 +90,29 @@ class WalkingEngineNode(Node):
         return response
 
     def _on_cmd_vel(self, msg: Twist) -> None:
-        vals = (msg.linear.x, msg.linear.y, msg.angular.z)
+        self._command(msg.linear.x, msg.linear.y, msg.angular.z)
+
+    def _on_cmd_vel_stamped(self, msg: TwistStamped) -> None:
+        t = msg.twist
+        try:
+            self.schedule.add(GaitRequest(stamp_to_ns(msg.header.stamp),
+                                          request_kind(msg.header.frame_id),
+                                          t.linear.x, t.linear.y, t.angular.z))
+        except CommandScheduleError as exc:
+            self.get_logger().warning(f'cmd_vel_stamped ignored: {exc}', throttle_duration_sec=1.0)
+
+    def _apply_due_requests(self, cycle_ns: int) -> None:
+        for req in self.schedule.due(cycle_ns):
+            if req.kind == 'start':
+                self.engine.request_start()
+            elif req.kind == 'stop':
+                self.engine.set_command(0.0, 0.0, 0.0)
+                self.engine.request_stop('scheduled stop')
+            else:
+                self._command(req.vx_mps, req.vy_mps, req.wz_radps)
+
+    def _command(self, vx: float, vy: float, wz: float) -> None:
+        vals = (vx, vy, wz)
         if not all(math.isfinite(v) for v in vals):
             self.get_logger().warning(f'/cmd_vel ignored: non-finite {vals}')
             return
@@ -97,7 +123,7 @@ class WalkingEngineNode(Node):
         self._last_clamped = vals if res.clamped else None
 
     def _on_imu(self, msg: Imu) -> None:
-        t = stamp_s(msg.header.stamp)
+        t = stamp_to_s(msg.header.stamp)
         dt = 0.0 if self._imu_t is None else max(t - self._imu_t, 0.0)
         self._imu_t = t
         a = msg.linear_acceleration
@@ -113,8 +139,9 @@ class WalkingEngineNode(Node):
             self.get_logger().warning(f'rejected /walk/lipm: {exc}', throttle_duration_sec=2.0)
             return
         self._last_state_t = out.t
+        self._apply_due_requests(ns)
         targets = self.engine.update(out.t, out, fallen=self.fall.fallen)
-        stamp = Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+        stamp = ns_to_stamp(ns)
         self._publish(stamp, targets)
 
     def _watchdog(self) -> None:
@@ -135,7 +162,7 @@ class WalkingEngineNode(Node):
         command = Float64MultiArray()
         command.layout.dim = [MultiArrayDimension(label='gait_command', size=wt.GAIT_COMMAND_SIZE,
                                                   stride=wt.GAIT_COMMAND_SIZE)]
-        command.data = pack_command(replace(self.engine.gait_command(), stamp_ns=stamp_ns(stamp)))
+        command.data = pack_command(replace(self.engine.gait_command(), stamp_ns=stamp_to_ns(stamp)))
         self.pub_command.publish(command)
         self.pub_tilt.publish(Float64(data=float(tg.torso_pitch)))
         self.pub_state.publish(String(data=tg.state.value))

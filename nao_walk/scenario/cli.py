@@ -10,13 +10,13 @@ whose module imports is started as ``python -c 'from <module> import main; main(
 venv's interpreter, a clean environment, a fresh ROS_DOMAIN_ID, localhost discovery and its
 output in ``<run>/logs/<node>.log``; missing modules are skipped with a warning.
 
-The scenario starts (t = 0) at the first ground-truth cycle after the graph is ready (all node
-names discovered, the logger subscribed, a /joint_commands publisher if kinematics runs) plus
-SETTLE_S wall seconds for the endpoint matching to finish. The runner node then follows sim
-time: /cmd_vel every 0.1 s of sim time (driven by the ground-truth cycles, so exactly 10 Hz at
-any sim speed) and at every command change, pushes on /sim/push (``body@duration_s``,
-world-axis force), the /walk/start and /walk/stop services, fault-injection kills; it records
-/sim/ground_truth/* and /walk/*. It stops at duration_s sim seconds (failure: wall budget
+The graph is ready when every node name is discovered, the logger, the walking engine (on
+/cmd_vel_stamped), the bridge (on /sim/push) and each link of the walking chain are matched and
+a /joint_commands publisher exists; SETTLE_S wall seconds later the runner sends the whole
+timeline stamped in sim time and (lockstep) releases the bridge's cycle 0 with /sim/start, so
+the same scenario and noise seed give the same run on an idle or a loaded machine (see
+:mod:`nao_walk.scenario.runner_node`). Fault-injection kills act when the runner sees their
+time pass; it records /sim/ground_truth/* and /walk/*. It stops at duration_s sim seconds (failure: wall budget
 60 s + F x duration_s exceeded, or 30 s without a sim cycle), stops every process (SIGINT,
 then SIGTERM, SIGKILL; the logger last), writes the run directory via
 :mod:`nao_walk.scenario.report` and prints its path as the last line of stdout.
@@ -60,9 +60,10 @@ STALL_S = 30.0      # wall time without any ground-truth cycle -> failure (sim c
 SETTLE_S = 1.0      # wall time after the graph is discovered, so every reader/writer pair matches
 
 
-def _ready(node: Node, graph: Graph) -> str | None:
+def _ready(node: Node, graph: Graph, held: bool) -> str | None:
     """What the graph still waits for (None = ready); DomainSharedError if a second bridge
-    (another graph in the same ROS_DOMAIN_ID) is visible."""
+    (another graph in the same ROS_DOMAIN_ID) is visible. ``held``: the bridge holds cycle 0
+    until /sim/start (lockstep), so no ground truth flows yet."""
     all_names = node.get_node_names()
     if all_names.count('sim_bridge') > 1 or node.count_publishers('/sim/ground_truth/torso') > 1:
         raise DomainSharedError(f'another sim_bridge runs in ROS_DOMAIN_ID '
@@ -71,8 +72,15 @@ def _ready(node: Node, graph: Graph) -> str | None:
     missing = [n for n in graph.procs if n not in names]
     if missing:
         return f'nodes {", ".join(missing)}'
-    if node.gt_count == 0:
+    if not held and node.gt_count == 0:
         return 'ground truth from sim_bridge'
+    if node.pub_push.get_subscription_count() < 1:
+        return 'sim_bridge matching /sim/push'
+    if 'walking_engine' in graph.procs and node.pub_sched.get_subscription_count() < 1:
+        return 'walking_engine matching /cmd_vel_stamped'
+    for topic in ('/joint_states', '/walk/com_state', '/walk/lipm', '/walk/targets'):
+        if 'state_estimator' in graph.procs and node.count_subscribers(topic) < 1:
+            return f'a subscriber of {topic}'
     if 'nao_logger' in graph.procs and node.count_subscribers('/sim/ground_truth/torso') < 2:
         return 'nao_logger subscriptions'
     if 'kinematics' in graph.procs and node.count_publishers('/joint_commands') < 1:
@@ -118,9 +126,10 @@ def _supervise(node: Node, graph: Graph, scenario: spec.Scenario, opts: argparse
     import rclpy
     deadline = time.monotonic() + STARTUP_TIMEOUT_S
     ready_at = None
+    held = scenario.clock_mode == 'lockstep' and not opts.realtime
     while not node.armed:
         rclpy.spin_once(node, timeout_sec=0.05)
-        waiting = _ready(node, graph)
+        waiting = _ready(node, graph, held)
         if waiting is None:
             ready_at = ready_at or time.monotonic()
             node.armed = time.monotonic() - ready_at >= SETTLE_S
@@ -132,6 +141,11 @@ def _supervise(node: Node, graph: Graph, scenario: spec.Scenario, opts: argparse
             return f'graph not ready after {STARTUP_TIMEOUT_S:g} s: waiting for {waiting}', 0.0
     print(f'graph ready after {time.monotonic() - wall0:.1f} s ({", ".join(graph.procs)})',
           flush=True)
+    if held:
+        failure = node.start()
+        if failure:
+            return failure, 0.0
+        node.last_gt_wall = time.monotonic()
     wall_run0 = time.monotonic()
     budget = spec.wall_timeout_s(scenario.duration_s, opts.timeout_factor, STARTUP_TIMEOUT_S)
     failure = None

@@ -8,13 +8,12 @@ from __future__ import annotations
 
 import os
 import random
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable
 
 import yaml
 
-from nao_walk.scenario.node_table import DEFAULT_NODES, NODE_NAMES, NodeEntry
+from nao_walk.scenario.node_table import DEFAULT_NODES, NodeEntry
 from nao_walk.scenario.types import Scenario
 
 
@@ -35,6 +34,9 @@ def node_parameters(entry: NodeEntry, scenario: Scenario, run_dir: Path,
     if entry.role == 'bridge':
         params.update(scenario.sim)
         params['clock_mode'] = 'realtime' if realtime else scenario.clock_mode
+        # lockstep: cycle 0 waits for the runner's /sim/start, so every run starts alike
+        params['start_on_request'] = params['clock_mode'] == 'lockstep'
+        params.setdefault('lockstep_timeout_s', 2.0)   # a slow cycle under load is not a miss
         if params['clock_mode'] == 'realtime':
             params['realtime_factor'] = scenario.realtime_factor
     if entry.role == 'logger':

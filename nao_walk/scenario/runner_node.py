@@ -1,13 +1,19 @@
 """The ROS node of ``nao_scenario`` (node name ``nao_scenario``): plays a scenario's timeline in
 sim time and records what the graph does.
 
-Out: /cmd_vel every ``CMD_PERIOD_S`` of sim time (driven by the ground-truth cycles, so exactly
-10 Hz at any sim speed) and at every command change; pushes on /sim/push (WrenchStamped,
-``frame_id = body@duration_s``, world-axis force [N]); the walking_engine start/stop services
-(std_srvs/Trigger); fault-injection kills through the :class:`~nao_walk.scenario.graph.Graph`;
-/goal_pose once at t = 0.
+Reproducible runs: the whole timeline is sent ahead, each event stamped with the sim time at
+which it must act -- velocity, start and stop requests on /cmd_vel_stamped (TwistStamped, see
+:mod:`nao_walk.gait.command_schedule`), pushes on /sim/push (WrenchStamped stamped with their
+start, heading-frame forces turned by the bridge with the torso yaw of that cycle, see
+:mod:`nao_walk.interfaces.push`). The walking engine and the bridge apply them at exactly that
+cycle inside the lockstep, so a run does not depend on how fast this node (or anything else)
+is. In lockstep mode the bridge holds cycle 0 until :meth:`start` has sent the timeline and
+called /sim/start; scenario time 0 is then sim time ``START_S``. In realtime mode t = 0 is
+``LEAD_S`` after the first ground-truth cycle seen once the node is ``armed``.
+Fault-injection kills (:class:`~nao_walk.scenario.graph.Graph`) act when the node sees their
+time pass (wall-time dependent by nature); /goal_pose is published once at t = 0.
 In: /sim/ground_truth/* and /walk/* into a :class:`~nao_walk.scenario.report.Recording` with
-scenario time [s] (0 = first ground-truth cycle after the node is ``armed``).
+scenario time [s].
 
 rclpy is imported lazily in :func:`make_runner_node`, so the CLI's --help and validation need no
 ROS.
@@ -26,17 +32,20 @@ if TYPE_CHECKING:
     from rclpy.node import Node
 
 PROGRESS_EVERY_S = 2.0  # sim time between progress lines on stdout [s]
-CMD_PERIOD_S = 0.1      # /cmd_vel every 0.1 sim s (and at every command change) [s]
+CMD_PERIOD_S = 0.1      # the command in force is recorded every 0.1 sim s [s]
+START_S = 1.0           # lockstep: scenario t = 0 at this sim time (the standing robot settles) [s]
+LEAD_S = 0.5            # realtime: t = 0 this long after the first cycle seen when armed [s]
 
 
 def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
     """The runner node for ``scenario``; kill events act on ``graph`` (rclpy must be initialised).
 
-    The caller spins it, sets ``armed`` once the graph is ready and stops at ``done``; ``rec``,
-    ``executed``, ``gait_states`` and ``t0_ns`` are read for the report.
+    The caller spins it, sets ``armed`` once the graph is ready (then, in lockstep mode, calls
+    :meth:`start`) and stops at ``done``; ``rec``, ``executed``, ``gait_states`` and ``t0_ns``
+    are read for the report.
     """
     import rclpy  # noqa: F401
-    from geometry_msgs.msg import PointStamped, PoseStamped, Twist, WrenchStamped
+    from geometry_msgs.msg import PointStamped, PoseStamped, TwistStamped, WrenchStamped
     from nav_msgs.msg import Odometry
     from rclpy.node import Node
     from rclpy.parameter import Parameter
@@ -44,6 +53,7 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
     from std_msgs.msg import Bool, Float64MultiArray, String
     from std_srvs.srv import Trigger
     from nao_walk.interfaces import topics as wt
+    from nao_walk.nodes.ros_io import SCHEDULE_QOS
 
     reliable = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
     best_effort = QoSProfile(depth=100, reliability=ReliabilityPolicy.BEST_EFFORT)
@@ -71,12 +81,12 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
             self._last_progress = -PROGRESS_EVERY_S
             self._progress_xy = None
             self._next_cmd_t = 0.0
-            self.pub_cmd = self.create_publisher(Twist, wt.CMD_VEL, QoSProfile(depth=10))
-            self.pub_push = self.create_publisher(WrenchStamped, wt.PUSH, QoSProfile(depth=10))
+            self.pub_sched = self.create_publisher(TwistStamped, wt.CMD_VEL_STAMPED, SCHEDULE_QOS)
+            self.pub_push = self.create_publisher(WrenchStamped, wt.PUSH, QoSProfile(
+                depth=1000, reliability=ReliabilityPolicy.RELIABLE))
             self.pub_goal = self.create_publisher(PoseStamped, '/goal_pose', QoSProfile(
                 depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
-            self.clients_ = {k: self.create_client(Trigger, v)
-                             for k, v in scenario.services.items()}
+            self.start_client = self.create_client(Trigger, wt.SIM_START)
             self.create_subscription(Odometry, wt.GT_TORSO, self._on_torso, reliable)
             self.create_subscription(Bool, wt.GT_FALLEN, self._on_fallen, reliable)
             self.create_subscription(PointStamped, wt.GT_COM,
@@ -87,6 +97,40 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
             self.create_subscription(Float64MultiArray, wt.LIPM, self._on_lipm, best_effort)
             self.create_subscription(String, '/walk/gait_state', self._on_gait_state, best_effort)
             self.gait_states: list[list] = []
+
+        def schedule(self, t0_ns: int) -> None:
+            """Send every timed request of the timeline, stamped ``t0_ns`` + its time."""
+            self.t0_ns = t0_ns
+            for ev in sorted(scenario.events, key=lambda e: (e.t_s, e.index)):
+                stamp = _stamp(t0_ns + int(round(ev.t_s * 1e9)))
+                if ev.kind in ('cmd_vel', 'start', 'stop'):
+                    msg = TwistStamped()
+                    msg.header.stamp = stamp
+                    msg.header.frame_id = 'velocity' if ev.kind == 'cmd_vel' else ev.kind
+                    if ev.kind == 'cmd_vel':
+                        msg.twist.linear.x = ev.cmd_vel.vx_mps
+                        msg.twist.linear.y = ev.cmd_vel.vy_mps
+                        msg.twist.angular.z = ev.cmd_vel.wz_radps
+                    self.pub_sched.publish(msg)
+                elif ev.kind == 'push':
+                    msg = WrenchStamped()
+                    msg.header.stamp = stamp
+                    msg.header.frame_id = ev.push.frame_id()
+                    msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z = \
+                        ev.push.force_vector()
+                    self.pub_push.publish(msg)
+
+        def start(self) -> str | None:
+            """Lockstep: send the timeline, then release the bridge's cycle 0 (/sim/start).
+            Returns None, or why the start failed."""
+            self.schedule(int(round(START_S * 1e9)))
+            future = self.start_client.call_async(Trigger.Request())
+            rclpy.spin_until_future_complete(self, future, timeout_sec=10.0)
+            if not future.done():
+                return f'{wt.SIM_START} did not answer'
+            if not future.result().success:
+                return f'{wt.SIM_START}: {future.result().message}'
+            return None
 
         def _rel(self, stamp) -> float | None:
             if self.t0_ns is None:
@@ -128,12 +172,13 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
             self.last_gt_wall = time.monotonic()
             stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
             if self.t0_ns is None:
-                if not self.armed:
+                if not self.armed or scenario.clock_mode == 'lockstep':
                     return
-                self.t0_ns = stamp_ns
-                self._publish_goal()
-            if self.done:
+                self.schedule(stamp_ns + int(round(LEAD_S * 1e9)))     # realtime mode
+            if self.done or stamp_ns < self.t0_ns:
                 return
+            if not self.rec.torso:
+                self._publish_goal()
             t = (stamp_ns - self.t0_ns) * 1e-9
             p, q = msg.pose.pose.position, msg.pose.pose.orientation
             self.yaw = yaw_of_quaternion(q.w, q.x, q.y, q.z)
@@ -142,7 +187,7 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
             for ev in self.timeline.due(t):
                 self._execute(ev, t)
             if t >= self._next_cmd_t - 1e-9:       # 10 Hz in sim time, exact at any sim speed
-                self._publish_cmd()
+                self._record_cmd()
                 self._next_cmd_t = (math.floor(t / CMD_PERIOD_S + 1e-6) + 1) * CMD_PERIOD_S
             if t - self._last_progress >= PROGRESS_EVERY_S - 1e-6:
                 self._progress(t, p.x, p.y)
@@ -160,13 +205,9 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
                   f'speed {speed:.3f} m/s  fallen {"YES" if self.fallen else "no"}', flush=True)
             self._last_progress, self._progress_xy = t, (x, y)
 
-        def _publish_cmd(self) -> None:
+        def _record_cmd(self) -> None:
             if self.t0_ns is None or self.done:
                 return
-            msg = Twist()
-            msg.linear.x, msg.linear.y, msg.angular.z = \
-                self.cmd.vx_mps, self.cmd.vy_mps, self.cmd.wz_radps
-            self.pub_cmd.publish(msg)
             self.rec.cmd.append((self.t, self.cmd.vx_mps, self.cmd.vy_mps, self.cmd.wz_radps))
 
         def _publish_goal(self) -> None:
@@ -181,20 +222,12 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
             self.pub_goal.publish(g)
 
         def _execute(self, ev: Event, t: float) -> None:
+            """Note an event as its time passes (the graph acts on the scheduled copy)."""
             entry = {'t_s': round(t, 4), 'planned_t_s': ev.t_s, 'kind': ev.kind}
             if ev.kind in ('cmd_vel', 'stop'):
                 self.cmd = ev.cmd_vel if ev.kind == 'cmd_vel' else CmdVel()
                 entry['cmd_vel'] = [self.cmd.vx_mps, self.cmd.vy_mps, self.cmd.wz_radps]
-                self._publish_cmd()
-            if ev.kind in ('start', 'stop'):
-                client = self.clients_[ev.kind]
-                if client.service_is_ready():
-                    client.call_async(Trigger.Request())
-                    entry['service'] = client.srv_name
-                elif ev.kind == 'start':
-                    entry['service'] = f'{client.srv_name} not available'
-                    print(f'WARNING: start event at {t:.2f} s: service {client.srv_name} not '
-                          f'available', flush=True)
+                self._record_cmd()
             if ev.kind == 'kill':
                 entry['node'] = ev.node
                 entry['killed'] = graph.kill(ev.node, t)
@@ -202,17 +235,16 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
                       f'{"SIGKILLed" if entry["killed"] else "not running"}', flush=True)
             if ev.kind == 'push':
                 push = ev.push
-                force = push.force_world(self.yaw)
-                msg = WrenchStamped()
-                msg.header.stamp = self.get_clock().now().to_msg()
-                msg.header.frame_id = push.frame_id()
-                msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z = force
-                self.pub_push.publish(msg)
+                force = push.force_world(self.yaw)    # the torso yaw of this cycle, as the bridge
                 self.rec.pushes.append(PushRecord(t, push.duration_s, push.force_N,
                                                   push.direction, force))
                 entry.update(force_world_N=list(force), duration_s=push.duration_s)
                 print(f'push at t = {t:.2f} s: {push.force_N:g} N {push.direction} for '
                       f'{push.duration_s:g} s ({push.impulse_Ns:g} N s)', flush=True)
             self.executed.append(entry)
+
+    def _stamp(ns: int):
+        from builtin_interfaces.msg import Time
+        return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
     return ScenarioRunner()

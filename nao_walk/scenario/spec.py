@@ -21,12 +21,11 @@ Scenario YAML (``config/scenarios/<name>.yaml`` or any path)::
     nodes: [sim_bridge, nao_logger] # subset of DEFAULT_NODES to start (default: all)
     survive_window_s: 3.0           # a push is survived when not fallen this long after its end
     goal_pose: {x_m: 4.0, y_m: 0.0, yaw_rad: 0.0}   # optional, published once on /goal_pose
-    services: {start: /walk/start, stop: /walk/stop}   # std_srvs/Trigger of walking_engine
-    timeline:                       # events at scenario time t_s (0 = graph ready), any order
+    timeline:                       # events at scenario time t_s, any order (t = 0: see runner_node)
       - {t_s: 2.0, cmd_vel: {vx_mps: 0.2, vy_mps: 0.0, wz_radps: 0.0}}   # missing = 0
-      - {t_s: 2.0, start: true}     # walk (in place) without a velocity: calls services.start
+      - {t_s: 2.0, start: true}     # walk (in place) without a velocity
       - {t_s: 12.0, push: {force_N: 30, duration_s: 0.1, direction: lateral_left, body: base_link}}
-      - {t_s: 22.0, stop: true}     # cmd_vel 0 and calls services.stop
+      - {t_s: 22.0, stop: true}     # cmd_vel 0, stop and stand
       - {t_s: 15.0, kill: kinematics}   # fault injection: SIGKILL that node (not sim_bridge)
 
 Push direction: a name = where the robot is pushed to, in its heading frame (yaw of the torso at
@@ -43,15 +42,16 @@ from typing import Any, Iterable
 
 import yaml
 
-from nao_walk.scenario.launch import (DEFAULT_NODES, NODE_NAMES, NodeEntry, child_env,
+from nao_walk.scenario.node_table import DEFAULT_NODES, NODE_NAMES, NodeEntry
+from nao_walk.scenario.launch import (child_env,
                                       default_runs_dir, node_command, node_parameters,
                                       params_yaml, random_domain_id, run_dir_name, select_nodes,
                                       wall_timeout_s)
-from nao_walk.scenario.types import DEFAULT_SERVICES, CmdVel, Event, Push, Scenario, Timeline
+from nao_walk.scenario.types import CmdVel, Event, Push, Scenario, Timeline
 
 __all__ = [
     # scenario_types
-    'DEFAULT_SERVICES', 'CmdVel', 'Push', 'Event', 'Scenario', 'Timeline',
+    'CmdVel', 'Push', 'Event', 'Scenario', 'Timeline',
     # scenario_launch
     'NodeEntry', 'DEFAULT_NODES', 'NODE_NAMES', 'select_nodes', 'node_parameters', 'params_yaml',
     'node_command', 'random_domain_id', 'child_env', 'wall_timeout_s', 'run_dir_name',
@@ -75,7 +75,7 @@ DIRECTIONS: dict[str, tuple[float, float, float]] = {
 }
 CLOCK_MODES = ('lockstep', 'realtime')
 TOP_KEYS = {'name', 'description', 'duration_s', 'clock_mode', 'realtime_factor', 'sim', 'params',
-            'nodes', 'survive_window_s', 'goal_pose', 'services', 'timeline'}
+            'nodes', 'survive_window_s', 'goal_pose', 'timeline'}
 ACTIONS = ('cmd_vel', 'push', 'stop', 'start', 'kill')
 
 
@@ -256,17 +256,12 @@ def parse_scenario(data: Any, default_name: str = 'scenario') -> Scenario:
     if m.get('goal_pose') is not None:
         g = _mapping(m['goal_pose'], 'goal_pose', ('x_m', 'y_m', 'yaw_rad'))
         goal = tuple(_number(g.get(k, 0.0), f'goal_pose.{k}') for k in ('x_m', 'y_m', 'yaw_rad'))
-    services = dict(DEFAULT_SERVICES)
-    for key, value in _mapping(m.get('services', {}) or {}, 'services', DEFAULT_SERVICES).items():
-        if not isinstance(value, str) or not value.startswith('/'):
-            raise ScenarioError(f'services.{key}: expected an absolute service name, got {value!r}')
-        services[key] = value
     desc = m.get('description', '')
     return Scenario(name=name, duration_s=duration, events=tuple(events),
                     description=str(desc) if desc is not None else '', clock_mode=clock_mode,
                     realtime_factor=rtf, sim=sim, params=params,
                     nodes=tuple(n for n in NODE_NAMES if n in nodes), survive_window_s=window,
-                    goal_pose=goal, services=services)
+                    goal_pose=goal)
 
 
 def scenarios_dir() -> Path:

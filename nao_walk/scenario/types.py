@@ -11,9 +11,9 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Iterable
 
+from nao_walk.interfaces.push import PushFrame
 from nao_walk.scenario.node_table import NODE_NAMES
 
-DEFAULT_SERVICES = {'start': '/walk/start', 'stop': '/walk/stop'}   # std_srvs/Trigger services
 
 
 @dataclass(frozen=True)
@@ -54,9 +54,13 @@ class Push:
         c, s = math.cos(yaw_rad), math.sin(yaw_rad)
         return (c * x - s * y, s * x + c * y, z)
 
+    def force_vector(self) -> tuple[float, float, float]:
+        """Force [N] in the push's own axes (``frame``: heading or world)."""
+        return tuple(self.force_N * v for v in self.vector)
+
     def frame_id(self) -> str:
-        """WrenchStamped header.frame_id understood by the bridge: ``body@duration_s``."""
-        return f'{self.body}@{self.duration_s!r}'
+        """WrenchStamped header.frame_id understood by the bridge (:mod:`nao_walk.interfaces.push`)."""
+        return PushFrame(self.body, self.duration_s, self.frame).frame_id()
 
 
 @dataclass(frozen=True)
@@ -86,7 +90,6 @@ class Scenario:
     nodes: tuple[str, ...] = NODE_NAMES
     survive_window_s: float = 3.0
     goal_pose: tuple[float, float, float] | None = None
-    services: dict[str, str] = field(default_factory=lambda: dict(DEFAULT_SERVICES))
 
     @property
     def pushes(self) -> list[Event]:

@@ -17,7 +17,8 @@ from pathlib import Path
 import numpy as np
 
 from nao_walk.kinematics.body import Kinematics
-from nao_walk.description.resources import load_config, urdf_path
+from nao_walk.description.names import standing_posture
+from nao_walk.description.resources import urdf_path
 from nao_walk.description.robot_model import MOVING_TYPES, RobotModel
 
 
@@ -58,8 +59,7 @@ def summary(kin: Kinematics) -> list[str]:
         f'leg length hip-sole : {np.linalg.norm(hip0 - sole0):.5f} m',
     ]
     try:
-        stand = load_config('robot')['standing_posture']['joints_rad']
-        q = kin.vector(stand)
+        q = standing_posture()
         frames = kin.forward(q)
         _, com = kin.com(q)
         rel = com - frames['l_sole'][:3, 3]
