@@ -37,7 +37,7 @@ lipm_model:
   open_loop_after_s: 0.025      # node: no /walk/com_state for this long -> run the model open loop
 gait:
   max_forward_speed_mps: 0.20   # largest speed that walked 30 s on 3 of 3 noise seeds (bench/walk_speed.py; 0.25 falls)
-  max_backward_speed_mps: 0.05  # -0.1 and -0.15 m/s fell in 3 of 4 closed-loop runs (2026-12-13); -0.05 walked 20 s
+  max_backward_speed_mps: 0.05  # -0.1 and -0.15 m/s fell in 3 of 4 closed-loop runs ; -0.05 walked 20 s
   max_side_speed_mps: 0.15
   max_yaw_rate_radps: 0.6
   accel_x_mps2: 0.4

@@ -162,7 +162,7 @@ class SimRobot:
         if abs(t0 - self.time_s) <= STAMP_RESOLUTION_S:
             # a stamp is integer nanoseconds: the stamp of this cycle converted back to seconds
             # can land a rounding error after the engine time, which would delay an answer
-            # "at now" by a whole cycle (27 % of the lockstep answers did, 2026-12-13)
+            # "at now" by a whole cycle (27 % of the lockstep answers did)
             t0 = self.time_s
         res = self.engine.command_trajectory(names, times_from_start, values, t0, mode, channel)
         if res.accepted:

@@ -110,7 +110,7 @@ def test_turns_in_place_on_an_angular_command():
     assert not log.fallen
     yaw = np.unwrap(np.array(log.torso)[:, 3])
     turned = yaw[-1] - yaw[0]
-    # 10 s at 0.4 rad/s = 4 rad commanded (ramp 0.4 s); measured 2026-12-13: 3.1 rad
+    # 10 s at 0.4 rad/s = 4 rad commanded (ramp 0.4 s); measured: 3.1 rad
     assert 2.8 <= turned <= 4.4, f'turned {turned:.2f} rad'
     x, y = np.array(log.torso)[-1, :2] - np.array(log.torso)[0, :2]
     assert np.hypot(x, y) < 0.4                        # stays roughly on the spot
@@ -121,6 +121,6 @@ def test_side_steps_on_a_lateral_command():
     assert not log.fallen
     torso = np.array(log.torso)
     dy = torso[-1, 1] - torso[0, 1]
-    # measured 2026-12-13: 0.41 m (and 0.2 m backwards: the in-place drift)
+    # measured: 0.41 m (and 0.2 m backwards: the in-place drift)
     assert 0.3 <= dy <= 0.6, f"{dy:.2f} m sideways in 10 s at 0.05 m/s"
     assert abs(np.unwrap(torso[:, 3])[-1] - torso[0, 3]) < 0.3    # without turning

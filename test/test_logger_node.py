@@ -138,7 +138,7 @@ def test_sigkill_loses_at_most_the_last_second(ros):
     pub = node.create_publisher(Float64, '/count', QOS)
     _wait_subscribed(ex, [pub])
     # warm-up (negative values): DDS matching complete before counting. 0.3 s was not always
-    # enough on a 2-core CI machine (counts 0-2 missing once, 2026-12-13): 1 s
+    # enough on a 2-core CI machine (counts 0-2 missing once): 1 s
     for _ in range(100):
         pub.publish(Float64(data=-1.0))
         time.sleep(0.01)

@@ -6,7 +6,7 @@ import math
 import pytest
 
 from nao_walk.lipm.phase import Side, Step
-from nao_walk.estimation.odometry import FootstepOdometry, OdometryError, compose, yaw_to_quaternion
+from nao_walk.estimation.odometry import FootstepOdometry, OdometryError, compose
 
 
 def test_straight_walk_hand_values():
@@ -23,8 +23,6 @@ def test_straight_walk_hand_values():
 def test_turning_and_quaternion():
     p = compose((1.0, 0.0, math.pi / 2), Step(0.1, 0.0, math.pi))
     assert p == pytest.approx((1.0, 0.1, -math.pi / 2))        # yaw wrapped
-    q = yaw_to_quaternion(math.pi / 2)
-    assert q == pytest.approx((0, 0, math.sqrt(0.5), math.sqrt(0.5)))
     o = FootstepOdometry()
     for _ in range(8):   # 8 opening/closing steps, each turning 0.1 rad on the opening ones
         o.on_switch(Step(0.0, -float(o.support) * 0.1, 0.1 if o.support == Side.RIGHT else 0.0))

@@ -32,12 +32,6 @@ def walking_recording(vx: float = 0.2, t_end: float = 10.0, walk=(2.0, 8.0), yaw
     return rec
 
 
-def test_yaw_of_quaternion():
-    for yaw in (0.0, 0.3, -2.0, 3.0):
-        assert rr.yaw_of_quaternion(math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)) == \
-            pytest.approx(yaw)
-
-
 def test_resample_is_identity_on_the_grid_and_interpolates_off_it():
     rows = [(k / 100, k * 0.001, 0.0, 0.3, 0.0) for k in range(50)]
     out = rr.resample(rows)

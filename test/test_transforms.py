@@ -86,3 +86,12 @@ def test_rotation_angle_between():
         a = tf.rot_axis([0.2, -0.4, 1.0], 0.3)[:3, :3]
         b = a @ tf.rot_axis([1.0, 2.0, 0.5], angle)[:3, :3]
         assert abs(tf.rotation_angle_between(a, b) - angle) < 1e-12 * max(1.0, angle) + 1e-15
+
+
+def test_yaw_of_quaternion_and_back():
+    for yaw in (0.0, 0.3, -2.0, 3.0):
+        q = tf.quaternion_wxyz_of_yaw(yaw)
+        assert q == pytest.approx((math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)))
+        assert tf.yaw_of_quaternion_wxyz(q) == pytest.approx(yaw)
+        assert tf.yaw_of_quaternion_wxyz(tf.quaternion_wxyz(tf.rot_z(yaw)[:3, :3])) == \
+            pytest.approx(yaw)

@@ -1,7 +1,7 @@
 # `make demo`: stand 2 s, walk forward at 0.2 m/s for 20 s with a lateral push at 12 s,
 # stop, stand 3 s. Sim defaults (config/sim.yaml): lockstep, dead time 40 ms, sensor noise on.
-# Push 0.7 N s: survived at all 20 push times 12.000..12.285 s in the in-process loop
-# (2026-12-13); the largest left push survived at 0.2 m/s is 0.88 N s (min) / 1.06 N s (median)
+# Push 0.7 N s: survived at all 20 push times 12.000..12.285 s in the in-process loop;
+# the largest left push survived at 0.2 m/s is 0.88 N s (min) / 1.06 N s (median)
 # over two seeds (bench/walk_push.py), so 1 N s fell in some gait phases.
 name: demo
 description: stand 2 s, walk forward 0.2 m/s for 20 s, lateral push 7 N x 0.1 s (0.7 N s) at 12 s, stop, stand 3 s

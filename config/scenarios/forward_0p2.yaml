@@ -1,4 +1,4 @@
-# Walk forward at 0.2 m/s for 20 s (issue 4 section 6: >= 3.5 m, mean speed 0.2 +- 0.03 m/s).
+# Walk forward at 0.2 m/s for 20 s (expected: >= 3.5 m, mean speed 0.2 +- 0.03 m/s).
 name: forward_0p2
 description: stand 1 s, walk forward 0.2 m/s for 20 s, stop, stand 2 s
 duration_s: 23.0

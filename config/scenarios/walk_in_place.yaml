@@ -1,4 +1,4 @@
-# Walk in place for 30 s (issue 4 section 6): the start event walks without a velocity.
+# Walk in place for 30 s: the start event walks without a velocity.
 name: walk_in_place
 description: stand 1 s, walk in place 30 s, stop, stand 2 s
 duration_s: 33.0

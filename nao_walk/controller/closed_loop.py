@@ -14,7 +14,6 @@ graph is compared with. No rclpy here.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -27,6 +26,8 @@ from nao_walk.controller.walk_config import WalkConfig
 from nao_walk.controller.ik_targets import SIDE_NAME, swing_matrix, torso_rpy
 from nao_walk.kinematics.walk_kinematics import WalkKinematics
 from nao_walk.controller.walker import Walker
+from nao_walk.description.names import DCM_CYCLE_S
+from nao_walk.description.transforms import yaw_of_quaternion_wxyz
 
 Array = NDArray[np.float64]
 @dataclass
@@ -63,7 +64,7 @@ class WalkController:
              fallen: bool = False) -> ControllerOutput:
         """One cycle at sensor time ``t`` [s]; falls are detected from the accelerometer
         (``fallen`` forces one, e.g. for tests)."""
-        dt = 0.01 if self.last is None else t - self.last.targets.t
+        dt = DCM_CYCLE_S if self.last is None else t - self.last.targets.t
         if accel is not None:
             fallen = self.fall.update(accel, dt) or fallen
         support = self.walker.support
@@ -115,7 +116,7 @@ def run(sim, controller: WalkController, duration_s: float, schedule=None,
         tg = out.targets
         log.t.append(t)
         log.torso.append((gt.torso_position[0], gt.torso_position[1], gt.torso_position[2],
-                          _yaw(gt.torso_quat_wxyz)))
+                          yaw_of_quaternion_wxyz(gt.torso_quat_wxyz)))
         log.com_world.append(tuple(gt.com))
         c = out.estimate.com
         log.com_est.append((c.x, c.y, c.vx, c.vy))
@@ -131,10 +132,6 @@ def run(sim, controller: WalkController, duration_s: float, schedule=None,
             log.fallen, log.fall_time_s = True, t
     return log
 
-
-def _yaw(q_wxyz) -> float:
-    w, x, y, z = q_wxyz
-    return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
 
 
 __all__ = ['WalkController', 'RunLog', 'run', 'GaitState']

@@ -15,11 +15,6 @@ from numpy.typing import ArrayLike, NDArray
 Matrix = NDArray[np.float64]
 
 
-def identity() -> Matrix:
-    """The identity transform."""
-    return np.eye(4)
-
-
 def translation(xyz: ArrayLike) -> Matrix:
     """Pure translation by ``xyz`` [m]."""
     out = np.eye(4)

@@ -39,6 +39,9 @@ from nao_walk.estimation.tilt_filter import TiltFilter, TiltFilterParams, ground
 from nao_walk.description.params import config_defaults
 
 
+Q_REFERENCE_DT_S = 0.01   # the q_* values of config/walk.yaml are variances per 10 ms
+
+
 class ComFilterError(ValueError):
     """Invalid filter configuration."""
 
@@ -114,7 +117,7 @@ class ComKalman1D:
         else:
             self.mu = np.array([self.mu[0] + dt * self.mu[1], self.mu[1]])
         a = lip if p.covariance == 'lipm' else np.array([[1.0, dt], [0.0, 1.0]])
-        q = np.diag([p.q_pos_m2, p.q_vel_m2ps2]) * (dt / 0.01)
+        q = np.diag([p.q_pos_m2, p.q_vel_m2ps2]) * (dt / Q_REFERENCE_DT_S)
         self.P = a @ self.P @ a.T + q
 
     def update(self, measured: float) -> bool:

@@ -32,10 +32,6 @@ def compose(pose: tuple[float, float, float], step: Step) -> tuple[float, float,
     return x + c * step.x - s * step.y, y + s * step.x + c * step.y, new_yaw
 
 
-def yaw_to_quaternion(yaw: float) -> tuple[float, float, float, float]:
-    """(x, y, z, w) of a rotation about z (geometry_msgs/Quaternion order)."""
-    return 0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)
-
 
 def planar_step(T_torso_old_sole: ArrayLike, T_torso_new_sole: ArrayLike) -> Step:
     """Measured footstep: planar pose of the new sole in the old sole's ground frame.

@@ -27,6 +27,7 @@ from nao_walk.estimation.odometry import planar_step
 from nao_walk.description.names import FSR_NAMES
 from nao_walk.estimation.support_foot import SupportParams
 from nao_walk.estimation.tilt_filter import TiltFilterParams
+from nao_walk.description.names import DCM_CYCLE_S
 
 Array = NDArray[np.float64]
 
@@ -84,7 +85,7 @@ class StateEstimator:
         hysteresis and the frame of the estimate), ``origin_xy`` the pendulum origin (None in
         double support)."""
         q = self.kin.check_q(np.asarray(q, dtype=float))
-        dt = 0.01 if self._t_prev is None else t - self._t_prev
+        dt = DCM_CYCLE_S if self._t_prev is None else t - self._t_prev
         self._t_prev = t
         frames = self.kin.forward_array(q)
         _, com_t = self.kin.com(q, frames=frames)

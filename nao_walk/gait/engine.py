@@ -1,4 +1,4 @@
-"""Gait state machine and per-cycle walking targets (thesis 8.2; issue 4 section 3).
+"""Gait state machine and per-cycle walking targets (thesis 8.2).
 
 ``stand -> starting -> walking -> stopping -> stand`` (plus ``fallen``). The pendulum itself
 runs in :class:`nao_walk.lipm.pendulum_model.PendulumModel` (the ``lipm_model`` node); the engine
@@ -38,6 +38,7 @@ from nao_walk.lipm.pendulum_model import GaitCommand, GaitMode, PendulumOutput, 
 from nao_walk.gait.speed_controller import PhaseVelocityMean, SpeedController, SpeedParams
 from nao_walk.gait.swing_foot import FootPose, SwingParams, blend, phase_progress, swing_pose
 from nao_walk.description.params import config_defaults
+from nao_walk.description.names import DCM_CYCLE_S
 
 
 class GaitError(ValueError):
@@ -78,7 +79,7 @@ class GaitParams:
     # ~0.05 m/s high at 0.2 m/s (the support foot rolls on its heel after touchdown, so the
     # flat-foot tilt is off by ~0.015 rad) and the PI adds almost no lean. 'stride' = planned
     # step / phase duration sees the real shortfall, but the lean it then adds made every
-    # tested gain set fall within 14 s (2026-12-13): kept as an option, not the default.
+    # tested gain set fall within 14 s: kept as an option, not the default.
     speed_measure: str
 
     def __post_init__(self) -> None:
@@ -375,7 +376,7 @@ class WalkingEngine:
             raw = swing_pose(i.swing_start, target, progress, self.sp, lift=not p.final_phase)
             if p.final_phase:
                 raw = i.swing_last
-            vmax, h = self.gp.max_swing_speed_mps, max(dt, 0.01)
+            vmax, h = self.gp.max_swing_speed_mps, max(dt, DCM_CYCLE_S)
             swing = FootPose(_ramp(i.swing_last.x, raw.x, vmax, h),
                              _ramp(i.swing_last.y, raw.y, vmax, h), raw.z, raw.yaw)
             i.swing_last = swing

@@ -12,7 +12,7 @@ grows as far as needed to reach the limit (``I <= max - P``), so it unwinds with
 Walking in place (``|v_cmd| < min_command_mps``) the PI does not run: the integral (and the
 output) halve every phase. Why: in MuJoCo the filtered CoM velocity reads about 0.07 m/s below
 the true speed in place, so the PI held its full forward lean and the robot drifted forward at
-+0.05 m/s; without it the drift is -0.02 m/s (3 seeds, 30 s, 2026-12-13).
++0.05 m/s; without it the drift is -0.02 m/s (3 seeds, 30 s).
 """
 from __future__ import annotations
 

@@ -31,6 +31,7 @@ from enum import IntEnum
 from nao_walk.lipm import phase as lipm
 from nao_walk.lipm.phase import ComState, LipmParams, PendulumPhase, Side, Status, Step, StepCommand
 from nao_walk.description.params import config_defaults
+from nao_walk.description.names import DCM_CYCLE_S
 
 
 class PendulumModelError(ValueError):
@@ -257,13 +258,13 @@ class PendulumModel:
             self._t_prev = t
             return out
         switched, last = False, None
-        if not self.final_phase and (ph.t_e - ph.t <= 0.5 * max(dt, 0.01)
+        if not self.final_phase and (ph.t_e - ph.t <= 0.5 * max(dt, DCM_CYCLE_S)
                                      or ph.status & Status.SWITCH_NOW):
             switched, last = True, ph.step
             self.side = self.side.other
             self.final_phase, self.final_next = self.final_next, False
             new = lipm.to_next_frame(last, used)
-            self._alt.seed(t, new.x, new.vx, k, max(dt, 0.01))
+            self._alt.seed(t, new.x, new.vx, k, max(dt, DCM_CYCLE_S))
             # in the final phase the step is where the old support sole stays
             self._begin_phase(new, command.command,
                               inverse_step(last) if self.final_phase else None)

@@ -33,6 +33,7 @@ from nao_walk.nodes.lipm_msg import LipmMessageError, pack, unpack_command
 from nao_walk.lipm.pendulum_model import GaitCommand, PendulumModel, PendulumOutput
 from nao_walk.nodes.ros_io import CONTROL_QOS, spin_node, walk_config_parameters
 from nao_walk.interfaces.stamps import stamp_to_ns
+from nao_walk.description.names import DCM_CYCLE_S
 
 
 
@@ -50,7 +51,7 @@ class LipmModelNode(Node):
         self.create_subscription(Odometry, wt.COM_STATE, self._on_com_state, CONTROL_QOS)
         self.create_subscription(Float64MultiArray, wt.GAIT_COMMAND, self._on_command,
                                  CONTROL_QOS)
-        self.create_timer(0.01, self._watchdog)      # node clock: follows /clock on sim time
+        self.create_timer(DCM_CYCLE_S, self._watchdog)      # node clock: follows /clock on sim time
 
     def _reject(self, why: str) -> None:
         self.rejected += 1

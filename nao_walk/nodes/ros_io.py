@@ -1,7 +1,6 @@
 """Small rclpy helpers shared by the walking nodes (QoS, stamps, parameters, spinning)."""
 from __future__ import annotations
 
-import math
 from typing import Any, Callable
 
 import rclpy
@@ -46,9 +45,6 @@ def walk_config_parameters(node: Node, sections: tuple[str, ...]):
         cfg[section] = {**values, **declare_section(node, section, values)}
     return WalkConfig.from_dict(cfg)
 
-
-def finite(*values: float) -> bool:
-    return all(isinstance(v, (int, float)) and math.isfinite(v) for v in values)
 
 
 def spin_node(factory: Callable[[], Node], args=None) -> int:

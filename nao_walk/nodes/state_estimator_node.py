@@ -37,7 +37,8 @@ from nao_walk.nodes.cycle_gate import CycleGate
 from nao_walk.nodes.lipm_msg import LipmMessageError, unpack as unpack_lipm
 from nao_walk.nodes.targets_msg import TargetsMessageError, com_and_double_support
 from nao_walk.lipm.phase import Side
-from nao_walk.estimation.odometry import FootstepOdometry, yaw_to_quaternion
+from nao_walk.description.transforms import quaternion_wxyz_of_yaw
+from nao_walk.estimation.odometry import FootstepOdometry
 from nao_walk.description.robot_model import JOINT_NAMES
 from nao_walk.nodes.ros_io import CONTROL_QOS, spin_node, walk_config_parameters
 from nao_walk.interfaces.stamps import stamp_to_ns, stamp_to_s
@@ -186,7 +187,7 @@ class StateEstimatorNode(Node):
         odom.header.frame_id = 'odom'
         odom.child_frame_id = 'base_footprint'
         odom.pose.pose.position.x, odom.pose.pose.position.y = x, y
-        qx, qy, qz, qw = yaw_to_quaternion(yaw)
+        qw, qx, qy, qz = quaternion_wxyz_of_yaw(yaw)
         odom.pose.pose.orientation = Quaternion(w=qw, x=qx, y=qy, z=qz)
         odom.twist.twist.linear.x, odom.twist.twist.linear.y = est.com.vx, est.com.vy
         self.pub_odom.publish(odom)

@@ -45,6 +45,7 @@ from nao_walk.nodes.lipm_msg import LipmMessageError, pack_command, unpack
 from nao_walk.nodes.ros_io import CONTROL_QOS, SCHEDULE_QOS, spin_node, walk_config_parameters
 from nao_walk.interfaces.stamps import ns_to_stamp, stamp_to_ns, stamp_to_s
 from nao_walk.nodes.targets_msg import encode
+from nao_walk.description.names import DCM_CYCLE_S
 
 class WalkingEngineNode(Node):
     def __init__(self) -> None:
@@ -71,7 +72,7 @@ class WalkingEngineNode(Node):
         self.create_service(Trigger, '/walk/start', self._on_start)
         self.create_service(Trigger, '/walk/stop', self._on_stop)
         self.create_service(Trigger, '/walk/reset', self._on_reset)
-        self.create_timer(0.01, self._watchdog)      # node clock: follows /clock on sim time
+        self.create_timer(DCM_CYCLE_S, self._watchdog)      # node clock: follows /clock on sim time
 
     def _on_start(self, request, response):
         self.engine.request_start()

@@ -68,10 +68,6 @@ class Recording:
     pushes: list[PushRecord] = field(default_factory=list)
 
 
-def yaw_of_quaternion(w: float, x: float, y: float, z: float) -> float:
-    """Yaw [rad] (rotation about world z, ZYX convention) of a unit quaternion."""
-    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-
 
 def resample(torso: Sequence[Sequence[float]], rate_hz: float = GT_RATE_HZ) -> np.ndarray:
     """Torso rows (t, x, y, z, yaw) on the grid t = k / rate_hz covering the samples (linear

@@ -24,7 +24,8 @@ import math
 import time
 from typing import TYPE_CHECKING
 
-from nao_walk.scenario.report import PushRecord, Recording, yaw_of_quaternion
+from nao_walk.description.transforms import yaw_of_quaternion_wxyz
+from nao_walk.scenario.report import PushRecord, Recording
 from nao_walk.scenario.graph import Graph
 from nao_walk.scenario.types import CmdVel, Event, Scenario, Timeline
 
@@ -181,7 +182,7 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
                 self._publish_goal()
             t = (stamp_ns - self.t0_ns) * 1e-9
             p, q = msg.pose.pose.position, msg.pose.pose.orientation
-            self.yaw = yaw_of_quaternion(q.w, q.x, q.y, q.z)
+            self.yaw = yaw_of_quaternion_wxyz((q.w, q.x, q.y, q.z))
             self.t = t
             self.rec.torso.append((t, p.x, p.y, p.z, self.yaw))
             for ev in self.timeline.due(t):
