@@ -1,6 +1,6 @@
 """``kinematics``: /walk/targets → /joint_commands with the CoM-iterated IK.
 
-For each /walk/targets message (layout in :mod:`nao_walk.nodes.targets_msg`) it runs
+For each walk/targets message (:class:`nao_walk.interfaces.records.TargetsRecord`) it runs
 :class:`nao_walk.kinematics.walk_kinematics.WalkKinematics` (support leg first for the shared HipYawPitch,
 FK/CoM iteration until the CoM error < ``ik_tolerance_m``, at most ``ik_iterations``) and
 publishes:
@@ -18,59 +18,75 @@ the new stamp (the bridge keeps holding the posture) and the reason is logged.
 """
 from __future__ import annotations
 
+import array
+
 from builtin_interfaces.msg import Duration
 from rclpy.node import Node
 from std_msgs.msg import Float64
-from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint, MultiDOFJointTrajectory
+from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from nao_walk.description.robot_model import JOINT_NAMES
 from nao_walk.nodes.ros_io import CONTROL_QOS, spin_node, walk_config_parameters
-from nao_walk.nodes.targets_msg import TargetsMessageError, decode
+from nao_walk.interfaces import topics as wt
+from nao_walk.interfaces.records import RecordCodec, RecordError, TargetsRecord
+from nao_walk.nodes.record_convert import ik_inputs
 from nao_walk.kinematics.walk_kinematics import WalkKinematics
 from nao_walk.kinematics.whole_body_ik import WholeBodyIkError
 
 
 class KinematicsNode(Node):
-    def __init__(self) -> None:
-        super().__init__('kinematics')
+    def __init__(self, **node_kwargs) -> None:
+        super().__init__('kinematics', **node_kwargs)
         cfg = walk_config_parameters(self, ('kinematics',))
         self.core = WalkKinematics(iterations=cfg.ik_iterations, tolerance_m=cfg.ik_tolerance_m)
         self.q_last = self.core.posture.copy()
         self.stiffness: float | None = None
         self.errors = 0
-        self.pub_cmd = self.create_publisher(JointTrajectory, '/joint_commands', CONTROL_QOS)
-        self.pub_stiff = self.create_publisher(JointTrajectory, '/joint_stiffness', CONTROL_QOS)
-        self.pub_err = self.create_publisher(Float64, '/walk/ik_com_error', CONTROL_QOS)
-        self.create_subscription(MultiDOFJointTrajectory, '/walk/targets', self._on_targets,
-                                 CONTROL_QOS)
+        self._targets = RecordCodec(TargetsRecord)
+        self._cmd_msg, self._stiff_msg = self._trajectory(), self._trajectory()
+        rel = wt.relative
+        self.pub_cmd = self.create_publisher(JointTrajectory, rel(wt.JOINT_COMMANDS), CONTROL_QOS)
+        self.pub_stiff = self.create_publisher(JointTrajectory, rel(wt.JOINT_STIFFNESS),
+                                               CONTROL_QOS)
+        self.pub_err = self.create_publisher(Float64, rel(wt.IK_COM_ERROR), CONTROL_QOS)
+        self.create_subscription(JointState, rel(wt.TARGETS), self.on_targets, CONTROL_QOS)
 
-    def _on_targets(self, msg: MultiDOFJointTrajectory) -> None:
+    def on_targets(self, msg: JointState) -> None:
         stiffness = None
         try:
-            tg = decode(msg)
+            tg = ik_inputs(self._targets.from_msg(msg)[0])
             self.q_last = self.core.solve(tg.support, tg.com, tg.swing_sole, tg.torso_rpy,
                                           tg.hip_pitch_lean, tg.arm_swing)
             stiffness = tg.stiffness
-        except (TargetsMessageError, WholeBodyIkError, ValueError) as exc:
+        except (RecordError, WholeBodyIkError, ValueError) as exc:
             self.errors += 1
             self.get_logger().warning(f'targets rejected, holding the last command: {exc}',
                                       throttle_duration_sec=2.0)
-        self._send(msg.header.stamp, self.q_last)      # first: the bridge waits for it
-        if stiffness is not None:
-            self.pub_err.publish(Float64(data=float(self.core.last.com_error_m)))
+        # a stiffness change goes out before the command: the lockstep bridge steps on the
+        # command and applies what arrived before it in the same cycle
         if stiffness is not None and stiffness != self.stiffness:
             self.stiffness = stiffness
-            self._send(msg.header.stamp, [stiffness] * len(JOINT_NAMES), self.pub_stiff)
+            self._send(self._stiff_msg, self.pub_stiff, msg.header.stamp,
+                       [stiffness] * len(JOINT_NAMES))
+        self._send(self._cmd_msg, self.pub_cmd, msg.header.stamp, self.q_last)
+        if stiffness is not None:
+            self.pub_err.publish(Float64(data=float(self.core.last.com_error_m)))
 
-    def _send(self, stamp, values, publisher=None) -> None:
+    @staticmethod
+    def _trajectory() -> JointTrajectory:
         out = JointTrajectory()
-        out.header.stamp = stamp
         out.joint_names = list(JOINT_NAMES)
         point = JointTrajectoryPoint()
-        point.positions = [float(v) for v in values]
         point.time_from_start = Duration(sec=0, nanosec=0)
         out.points = [point]
-        (publisher or self.pub_cmd).publish(out)
+        return out
+
+    @staticmethod
+    def _send(out: JointTrajectory, publisher, stamp, values) -> None:
+        out.header.stamp = stamp
+        out.points[0].positions = array.array('d', values)
+        publisher.publish(out)
 
 
 def main(args=None) -> int:

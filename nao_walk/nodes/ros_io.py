@@ -1,7 +1,6 @@
 """Small rclpy helpers shared by the walking nodes (QoS, stamps, parameters, spinning)."""
 from __future__ import annotations
 
-import math
 from typing import Any, Callable
 
 import rclpy
@@ -11,14 +10,17 @@ from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-# Control topics: reliable, shallow (the newest message is the one that matters; lockstep
-# answers must not be dropped).
-CONTROL_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                         reliability=ReliabilityPolicy.RELIABLE)
+from nao_walk.interfaces import qos
+from nao_walk.interfaces.stamps import time_to_ns as stamp_ns
 
 
-def stamp_ns(stamp: Time) -> int:
-    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+def qos_profile(values: qos.QosValues) -> QoSProfile:
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=values.depth,
+                      reliability=ReliabilityPolicy.RELIABLE if values.reliable
+                      else ReliabilityPolicy.BEST_EFFORT)
+
+
+CONTROL_QOS = qos_profile(qos.CONTROL)
 
 
 def stamp_s(stamp: Time) -> float:
@@ -47,10 +49,6 @@ def walk_config_parameters(node: Node, sections: tuple[str, ...]):
         values = cfg.get(section) or {}
         cfg[section] = {**values, **declare_section(node, section, values)}
     return WalkConfig.from_dict(cfg)
-
-
-def finite(*values: float) -> bool:
-    return all(isinstance(v, (int, float)) and math.isfinite(v) for v in values)
 
 
 def spin_node(factory: Callable[[], Node], args=None) -> int:

@@ -1,14 +1,15 @@
 """``state_estimator``: sensors → torso tilt, filtered CoM state, support foot, odometry.
 
-Subscribes /joint_states, /imu, /fsr (one set per DCM cycle, matched by stamp), /walk/lipm
-(support side and pendulum origin planned by ``lipm_model``) and /walk/targets (in double
-support the CoM target is the static ZMP). The CoM filter's model prior is the pendulum origin
-in single support and the CoM target in double support, both from the previous cycle (as in
-:class:`nao_walk.controller.closed_loop.WalkController`). When all three sensor messages of a cycle are in
-and the /walk/lipm and /walk/targets answering the previous cycle have arrived
-(:class:`nao_walk.nodes.cycle_gate.CycleGate`: repeatable lockstep runs on a loaded machine; ungated
-while they do not arrive), it runs :class:`nao_walk.estimation.state_estimation.StateEstimator` and
-publishes, stamped with the sensor stamp:
+Subscribes joint_states, imu, fsr (one set per DCM cycle, matched by stamp) and
+walk/gait_command (:class:`GaitCommandRecord` of ``walking_engine``: the model's support side,
+the double-support flag, CoM target and pendulum origin of the previous cycle). The CoM filter's
+model prior is the pendulum origin in single support and the CoM target in double support (the
+rule of :class:`nao_walk.controller.closed_loop.WalkController`). When all three sensor messages
+of a cycle are in, it runs :class:`nao_walk.estimation.state_estimation.StateEstimator` with the
+newest feedback it has -- it never waits for it: the engine publishes the feedback before the
+targets that lead to the next sensor cycle, and its subscription is created first, so in
+lockstep it is in. A cycle whose previous cycle's feedback is missing is counted in
+``stale_feedback`` (logged). It publishes, stamped with the sensor stamp:
 
 - /walk/com_state (nav_msgs/Odometry): header.frame_id = support sole ('l_sole'/'r_sole',
   its ground frame); pose.position = filtered CoM projection (x, y) and CoM height z [m];
@@ -28,24 +29,19 @@ from geometry_msgs.msg import Quaternion
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
-from std_msgs.msg import Float64MultiArray, Int8
-from trajectory_msgs.msg import MultiDOFJointTrajectory
+from std_msgs.msg import Int8
 
 from nao_walk.interfaces import topics as wt
 from nao_walk.description import transforms as tf
-from nao_walk.nodes.cycle_gate import CycleGate
-from nao_walk.nodes.lipm_msg import LipmMessageError, unpack as unpack_lipm
-from nao_walk.nodes.targets_msg import TargetsMessageError, com_and_double_support
+from nao_walk.interfaces.records import GaitCommandRecord, RecordCodec, RecordError
+from nao_walk.nodes.record_convert import EstimatorHint, estimator_hint, sole_frame
 from nao_walk.lipm.phase import Side
 from nao_walk.estimation.odometry import FootstepOdometry, yaw_to_quaternion
 from nao_walk.description.robot_model import JOINT_NAMES
 from nao_walk.nodes.ros_io import (CONTROL_QOS, spin_node, stamp_ns, stamp_s,
                               walk_config_parameters)
-from nao_walk.estimation.state_estimation import StateEstimator, filter_prior_origin
+from nao_walk.estimation.state_estimation import StateEstimator
 from nao_walk.estimation.support_foot import FSR_NAMES, Contact
-
-SOLE_FRAME = {Side.LEFT: 'l_sole', Side.RIGHT: 'r_sole'}
-
 
 def _quat(rpy) -> Quaternion:
     w, x, y, z = tf.quaternion_wxyz(tf.rpy_matrix(rpy))
@@ -53,30 +49,30 @@ def _quat(rpy) -> Quaternion:
 
 
 class StateEstimatorNode(Node):
-    def __init__(self) -> None:
-        super().__init__('state_estimator')
+    def __init__(self, **node_kwargs) -> None:
+        super().__init__('state_estimator', **node_kwargs)
         cfg = walk_config_parameters(self, ('tilt_filter', 'com_filter', 'support', 'lipm'))
         self.estimator = StateEstimator(tilt_params=cfg.tilt, com_params=cfg.com_filter,
                                         support_params=cfg.support)
         self.odometry = FootstepOdometry(cfg.lipm.foot_separation_m)
-        self.gait_support = Side.LEFT
-        self._lipm_origin: tuple[float, float] | None = None
-        self._double: tuple[bool, tuple[float, float]] | None = None   # from /walk/targets
-        self._answered = {'lipm': -1, 'targets': -1}                   # stamps [ns]
+        self.hint: EstimatorHint | None = None     # from the previous cycle's gait command
+        self._hint_ns: int | None = None
+        self._last_ns: int | None = None
         self._joint_index: dict[str, int] | None = None
         self._pending: dict[int, dict[str, object]] = {}
-        self.gate: CycleGate[tuple[object, dict]] = CycleGate()
+        self._gait = RecordCodec(GaitCommandRecord)
         self.rejected = 0
-        self.pub_com = self.create_publisher(Odometry, wt.COM_STATE, CONTROL_QOS)
-        self.pub_support = self.create_publisher(Int8, wt.SUPPORT_FOOT, CONTROL_QOS)
-        self.pub_torso = self.create_publisher(Imu, '/walk/torso', CONTROL_QOS)
-        self.pub_odom = self.create_publisher(Odometry, '/odom', CONTROL_QOS)
-        self.create_subscription(JointState, '/joint_states', self._on_joints, CONTROL_QOS)
-        self.create_subscription(Imu, '/imu', self._on_imu, CONTROL_QOS)
-        self.create_subscription(JointState, '/fsr', self._on_fsr, CONTROL_QOS)
-        self.create_subscription(Float64MultiArray, wt.LIPM, self._on_lipm, CONTROL_QOS)
-        self.create_subscription(MultiDOFJointTrajectory, '/walk/targets', self._on_targets,
-                                 CONTROL_QOS)
+        self.stale_feedback = 0
+        rel = wt.relative
+        self.pub_com = self.create_publisher(Odometry, rel(wt.COM_STATE), CONTROL_QOS)
+        self.pub_support = self.create_publisher(Int8, rel(wt.SUPPORT_FOOT), CONTROL_QOS)
+        self.pub_torso = self.create_publisher(Imu, rel(wt.TORSO), CONTROL_QOS)
+        self.pub_odom = self.create_publisher(Odometry, rel(wt.ODOM), CONTROL_QOS)
+        # feedback first: feedback and sensors ready in the same wait run in this order
+        self.create_subscription(JointState, rel(wt.GAIT_COMMAND), self.on_feedback, CONTROL_QOS)
+        self.create_subscription(JointState, rel(wt.JOINT_STATES), self._on_joints, CONTROL_QOS)
+        self.create_subscription(Imu, rel(wt.IMU), self._on_imu, CONTROL_QOS)
+        self.create_subscription(JointState, rel(wt.FSR), self._on_fsr, CONTROL_QOS)
 
     # ------------------------------------------------------------------ inputs
     def _collect(self, stamp, key: str, value) -> None:
@@ -87,8 +83,7 @@ class StateEstimatorNode(Node):
             del self._pending[ns]
             for old in [k for k in self._pending if k < ns]:
                 del self._pending[old]     # incomplete older cycles: never completed
-            for item in self.gate.offer(ns, (stamp, entry)):
-                self._process(*item)
+            self._process(stamp, entry)
         elif len(self._pending) > 20:
             self._pending.pop(min(self._pending))
 
@@ -119,34 +114,14 @@ class StateEstimatorNode(Node):
             return
         self._collect(msg.header.stamp, 'fsr', f)
 
-    def _on_lipm(self, msg: Float64MultiArray) -> None:
+    def on_feedback(self, msg: JointState) -> None:
         try:
-            out, answered = unpack_lipm(msg.data)
-        except LipmMessageError as exc:
-            self._reject(f'/walk/lipm: {exc}')
+            rec, ns, _ = self._gait.from_msg(msg)
+            self.hint = estimator_hint(rec)
+        except RecordError as exc:
+            self._reject(f'walk/gait_command: {exc}')
             return
-        self.gait_support = out.side
-        self._lipm_origin = out.origin
-        self._feedback('lipm', answered)
-
-    def _on_targets(self, msg: MultiDOFJointTrajectory) -> None:
-        try:
-            com, double = com_and_double_support(msg)
-        except TargetsMessageError as exc:
-            self._reject(f'/walk/targets: {exc}')
-            return
-        self._double = (double, com)
-        self._feedback('targets', stamp_ns(msg.header.stamp))
-
-    def _prior_origin(self) -> tuple[float, float] | None:
-        if self._double is None or self._lipm_origin is None:
-            return None
-        return filter_prior_origin(self._double[0], self._double[1], self._lipm_origin)
-
-    def _feedback(self, source: str, answered_ns: int) -> None:
-        self._answered[source] = max(self._answered[source], answered_ns)
-        for item in self.gate.feedback(min(self._answered.values())):
-            self._process(*item)
+        self._hint_ns = ns
 
     def _reject(self, why: str) -> None:
         self.rejected += 1
@@ -156,14 +131,22 @@ class StateEstimatorNode(Node):
     def _process(self, stamp, entry) -> None:
         gyro, accel = entry['imu']
         t = stamp_s(stamp)
-        est = self.estimator.update(t, entry['q'], gyro, accel, entry['fsr'], self.gait_support,
-                                    self._prior_origin())
+        ns = stamp_ns(stamp)
+        previous, self._last_ns = self._last_ns, ns
+        if previous is not None and (self._hint_ns is None or self._hint_ns < previous):
+            self.stale_feedback += 1
+            self.get_logger().warning(f'cycle {t:.3f} s runs without the feedback of the previous '
+                                      f'cycle {previous * 1e-9:.3f} s', throttle_duration_sec=2.0)
+        hint = self.hint
+        est = self.estimator.update(t, entry['q'], gyro, accel, entry['fsr'],
+                                    hint.support if hint is not None else Side.LEFT,
+                                    hint.prior_origin if hint is not None else None)
         if est.switched and self._last_other is not None:
             self.odometry.set_support(est.support, self._last_other)
         self._last_other = est.other_sole
         com = Odometry()
         com.header.stamp = stamp
-        com.header.frame_id = SOLE_FRAME[est.support]
+        com.header.frame_id = sole_frame(est.support)
         com.child_frame_id = 'com'
         com.pose.pose.position.x, com.pose.pose.position.y = est.com.x, est.com.y
         com.pose.pose.position.z = est.com_height_m

@@ -1,53 +1,56 @@
 """``walking_engine``: gait state machine + swing foot + PI speed control.
 
-Runs :class:`nao_walk.gait.engine.WalkingEngine` once per /walk/lipm message (the pendulum model's
-output from ``lipm_model``) and publishes, with the stamp of the sensor cycle it answers:
+Runs :class:`nao_walk.gait.engine.WalkingEngine` once per walk/lipm message (the pendulum model's
+output from ``lipm_model``) and publishes, with the stamp of the sensor cycle it answers, in
+this order:
 
-- /walk/gait_command (std_msgs/Float64MultiArray, layout
-  ``nao_walk.interfaces.topics.GAIT_COMMAND_FIELDS``) for ``lipm_model``'s next cycle;
-- /walk/targets (trajectory_msgs/MultiDOFJointTrajectory, layout in :mod:`nao_walk.nodes.targets_msg`)
-  for the kinematics node;
-- /walk/torso_tilt (std_msgs/Float64): the speed controller's torso lean [rad];
-- /walk/gait_state (std_msgs/String): stand | starting | walking | stopping | fallen.
+- walk/gait_command (:class:`GaitCommandRecord`): the command for ``lipm_model``'s next cycle
+  and this cycle's support side, double-support flag, CoM target and pendulum origin for
+  ``state_estimator``'s next cycle (feedback: published first, so it is delivered before the
+  targets start the next sensor cycle; nobody waits for it);
+- walk/targets (:class:`TargetsRecord`) for the kinematics node;
+- walk/torso_tilt (std_msgs/Float64): the speed controller's torso lean [rad];
+- walk/gait_state (std_msgs/String): stand | starting | walking | stopping | fallen.
 
-Services (std_srvs/Trigger): /walk/start (walk in place until a /cmd_vel arrives), /walk/stop,
-/walk/reset (leave 'fallen' for 'stand', e.g. after /sim/reset).
+Services (std_srvs/Trigger): walk/start (walk in place until a cmd_vel arrives), walk/stop,
+walk/reset (leave 'fallen' for 'stand', e.g. after /sim/reset). All names are relative (the
+node's namespace applies).
 
-Commands: /cmd_vel (geometry_msgs/Twist: linear.x, linear.y [m/s], angular.z [rad/s]);
-non-finite values are ignored with a warning, large ones clamped to the gait limits. If the
-model's output is open loop (no CoM state) for ``sensor_timeout_s`` the engine stops walking; if
-no /walk/lipm arrives at all for ``sensor_timeout_s`` (node clock, 100 Hz check) it stands at
-once with both feet down.
+Commands: cmd_vel (geometry_msgs/Twist: linear.x, linear.y [m/s], angular.z [rad/s]);
+non-finite values are ignored with a warning, large ones clamped to the gait limits; they take
+effect in the engine's next cycle and reach the model one cycle later through the gait
+command. If the model's output is open loop (no CoM state) for ``sensor_timeout_s`` the engine
+stops walking; if no walk/lipm arrives at all for ``sensor_timeout_s`` (node clock, 100 Hz
+check) it stands at once with both feet down.
 
-Faults: /imu feeds :class:`nao_walk.estimation.fall_detector.FallDetector` (accelerometer tilt above
-``fall.tilt_limit_rad`` for ``fall.hold_s``): a fall stops walking and requests
+Faults: imu feeds :class:`nao_walk.estimation.fall_detector.FallDetector` (accelerometer tilt
+above ``fall.tilt_limit_rad`` for ``fall.hold_s``): a fall stops walking and requests
 ``gait.fallen_stiffness``.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
-from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Twist
-from sensor_msgs.msg import Imu
 from rclpy.node import Node
-from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension, String
+from sensor_msgs.msg import Imu, JointState
+from std_msgs.msg import Float64, String
 from std_srvs.srv import Trigger
-from trajectory_msgs.msg import MultiDOFJointTrajectory
 
-from nao_walk.interfaces import topics as wt
-from nao_walk.estimation.fall_detector import FallDetector, FallParams
+from nao_walk.estimation.fall_detector import FallDetector
 from nao_walk.gait.engine import WalkingEngine, WalkTargets
-from nao_walk.controller.ik_targets import SIDE_NAME, swing_matrix, torso_rpy
-from nao_walk.nodes.lipm_msg import LipmMessageError, pack_command, unpack
-from nao_walk.nodes.ros_io import (CONTROL_QOS, declare_section, spin_node, stamp_ns, stamp_s,
-                              walk_config_parameters)
-from nao_walk.nodes.targets_msg import encode
+from nao_walk.interfaces import topics as wt
+from nao_walk.interfaces.records import (GaitCommandRecord, LipmRecord, RecordCodec, RecordError,
+                                         TargetsRecord)
+from nao_walk.lipm import PendulumOutput, Side
+from nao_walk.nodes.record_convert import (gait_command_record, pendulum_output, sole_frame,
+                                           targets_record)
+from nao_walk.nodes.ros_io import CONTROL_QOS, spin_node, stamp_s, walk_config_parameters
+
 
 class WalkingEngineNode(Node):
-    def __init__(self) -> None:
-        super().__init__('walking_engine')
+    def __init__(self, **node_kwargs) -> None:
+        super().__init__('walking_engine', **node_kwargs)
         cfg = walk_config_parameters(self, ('lipm', 'gait', 'swing', 'speed', 'fall'))
         self.fall = FallDetector(cfg.fall)
         self._imu_t: float | None = None
@@ -56,17 +59,22 @@ class WalkingEngineNode(Node):
         self.sensor_timeout_s = cfg.gait.sensor_timeout_s
         self._last_state_t: float | None = None
         self._last_gait_state = None
-        self.pub_targets = self.create_publisher(MultiDOFJointTrajectory, '/walk/targets',
-                                                 CONTROL_QOS)
-        self.pub_command = self.create_publisher(Float64MultiArray, wt.GAIT_COMMAND, CONTROL_QOS)
-        self.pub_tilt = self.create_publisher(Float64, wt.TORSO_TILT, CONTROL_QOS)
-        self.pub_state = self.create_publisher(String, '/walk/gait_state', CONTROL_QOS)
-        self.create_subscription(Float64MultiArray, wt.LIPM, self._on_lipm, CONTROL_QOS)
-        self.create_subscription(Twist, wt.CMD_VEL, self._on_cmd_vel, CONTROL_QOS)
-        self.create_subscription(Imu, '/imu', self._on_imu, CONTROL_QOS)
-        self.create_service(Trigger, '/walk/start', self._on_start)
-        self.create_service(Trigger, '/walk/stop', self._on_stop)
-        self.create_service(Trigger, '/walk/reset', self._on_reset)
+        self._model_side = Side.LEFT             # support side of the last model output
+        self._lipm = RecordCodec(LipmRecord)
+        self._gait = RecordCodec(GaitCommandRecord)
+        self._targets = RecordCodec(TargetsRecord)
+        rel = wt.relative
+        self.pub_command = self.create_publisher(JointState, rel(wt.GAIT_COMMAND), CONTROL_QOS)
+        self.pub_targets = self.create_publisher(JointState, rel(wt.TARGETS), CONTROL_QOS)
+        self.pub_tilt = self.create_publisher(Float64, rel(wt.TORSO_TILT), CONTROL_QOS)
+        self.pub_state = self.create_publisher(String, rel(wt.GAIT_STATE), CONTROL_QOS)
+        # imu before walk/lipm: the fall detector sees the sensor cycle the model output answers
+        self.create_subscription(Imu, rel(wt.IMU), self._on_imu, CONTROL_QOS)
+        self.create_subscription(Twist, rel(wt.CMD_VEL), self._on_cmd_vel, CONTROL_QOS)
+        self.create_subscription(JointState, rel(wt.LIPM), self.on_lipm, CONTROL_QOS)
+        self.create_service(Trigger, rel(wt.WALK_START), self._on_start)
+        self.create_service(Trigger, rel(wt.WALK_STOP), self._on_stop)
+        self.create_service(Trigger, rel(wt.WALK_RESET), self._on_reset)
         self.create_timer(0.01, self._watchdog)      # node clock: follows /clock on sim time
 
     def _on_start(self, request, response):
@@ -106,37 +114,33 @@ class WalkingEngineNode(Node):
             self.get_logger().error(f'fall detected (torso tilt {self.fall.tilt_rad:.2f} rad from '
                                     'the accelerometer): walking stopped, stiffness lowered')
 
-    def _on_lipm(self, msg: Float64MultiArray) -> None:
+    def on_lipm(self, msg: JointState) -> None:
         try:
-            out, ns = unpack(msg.data)
-        except LipmMessageError as exc:
-            self.get_logger().warning(f'rejected /walk/lipm: {exc}', throttle_duration_sec=2.0)
+            rec, ns, _ = self._lipm.from_msg(msg)
+            out = pendulum_output(rec, ns)
+        except RecordError as exc:
+            self.get_logger().warning(f'rejected walk/lipm: {exc}', throttle_duration_sec=2.0)
             return
         self._last_state_t = out.t
-        targets = self.engine.update(out.t, out, fallen=self.fall.fallen)
-        stamp = Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
-        self._publish(stamp, targets)
+        self._model_side = out.side
+        self._publish(ns, self.engine.update(out.t, out, fallen=self.fall.fallen))
 
     def _watchdog(self) -> None:
-        now = self.get_clock().now().nanoseconds * 1e-9
+        now_ns = self.get_clock().now().nanoseconds
+        now = now_ns * 1e-9
         if self._last_state_t is None or now - self._last_state_t <= self.sensor_timeout_s:
             return
         if self.engine.state.value in ('walking', 'starting', 'stopping'):
-            self.get_logger().warning(f'no /walk/lipm for {now - self._last_state_t:.2f} s: '
+            self.get_logger().warning(f'no walk/lipm for {now - self._last_state_t:.2f} s: '
                                       'standing', throttle_duration_sec=2.0)
-        targets = self.engine.update(now, None, fallen=self.fall.fallen)
-        self._publish(self.get_clock().now().to_msg(), targets)
+        self._publish(now_ns, self.engine.update(now, None, fallen=self.fall.fallen))
 
-    def _publish(self, stamp, tg: WalkTargets) -> None:
-        # targets first (the sensor->command path); the gait command is needed next cycle
-        self.pub_targets.publish(encode(stamp, SIDE_NAME[tg.support], tg.com, tg.com_velocity,
-                                        swing_matrix(tg), torso_rpy(tg), tg.torso_pitch,
-                                        tg.arm_swing, tg.stiffness, tg.double_support))
-        command = Float64MultiArray()
-        command.layout.dim = [MultiArrayDimension(label='gait_command', size=wt.GAIT_COMMAND_SIZE,
-                                                  stride=wt.GAIT_COMMAND_SIZE)]
-        command.data = pack_command(replace(self.engine.gait_command(), stamp_ns=stamp_ns(stamp)))
-        self.pub_command.publish(command)
+    def _publish(self, ns: int, tg: WalkTargets) -> None:
+        # feedback first (see the module docstring), then the sensor->command path
+        frame = sole_frame(tg.support)
+        feedback = gait_command_record(self.engine.gait_command(), self._model_side, tg)
+        self.pub_command.publish(self._gait.to_msg(feedback, ns, sole_frame(self._model_side)))
+        self.pub_targets.publish(self._targets.to_msg(targets_record(tg), ns, frame))
         self.pub_tilt.publish(Float64(data=float(tg.torso_pitch)))
         self.pub_state.publish(String(data=tg.state.value))
         if tg.state != self._last_gait_state:
