@@ -1,12 +1,12 @@
 """``nao_bag analyze``: the thesis' evaluation figures and summary numbers from a walking bag.
 
-Inputs (topic names/layouts from :mod:`nao_walk.interfaces.topics`; missing topics skip the parts that need them):
+Inputs (topic names from :mod:`nao_walk.interfaces.topics`, record fields from :mod:`nao_walk.interfaces.records`; missing topics skip the parts that need them):
 
 =========================  ==========================================  ===========================================
 topic                      fields read                                 used for
 =========================  ==========================================  ===========================================
-/walk/support_foot         data (+1 L, -1 R, 0 both, 2 none)           phases, steps (else /walk/lipm data[support])
-/walk/lipm                 data[origin_y], data[s_x], data[predicted_vx] Fig. 8.4/8.6/8.8/8.10
+/walk/support_foot         data (+1 L, -1 R, 0 both, 2 none)           phases, steps (else /walk/lipm support)
+/walk/lipm                 record fields origin_y, s_x, predicted_vx  Fig. 8.4/8.6/8.8/8.10
 /walk/com_state            pose.pose.position.x/y, twist.twist.linear.x Fig. 8.4/8.6/8.8/8.10 (filtered, support frame)
 /walk/torso_tilt           data [rad]                                  Fig. 8.8
 /cmd_vel                   linear.x [m/s]                              Fig. 8.8, tracking error
@@ -32,6 +32,7 @@ import numpy as np
 
 from nao_logger import analyze as A
 from nao_walk.interfaces import topics as W
+from nao_walk.interfaces.records import LipmRecord
 from nao_logger.bag_read import iter_messages, open_bag, read_series, topics_of
 from nao_logger.plot import plot_panels, series_of
 
@@ -40,9 +41,16 @@ class AnalyzeError(ValueError):
     """The bag holds none of the walking topics."""
 
 
+def _lipm(name: str) -> str:
+    """Field path of a /walk/lipm record field (checked against the record's layout)."""
+    if name not in LipmRecord.names():
+        raise KeyError(f'/walk/lipm has no field {name!r}')
+    return f'{W.LIPM}.position[{name}]'
+
+
 WANTED = {
     W.SUPPORT_FOOT: ['/walk/support_foot.data'],
-    W.LIPM: [f'{W.LIPM}.data[{n}]' for n in ('support', 'origin_y', 's_x', 'predicted_vx')],
+    W.LIPM: [_lipm(n) for n in ('support', 'origin_y', 's_x', 'predicted_vx')],
     W.COM_STATE: [f'{W.COM_STATE}.pose.pose.position.x', f'{W.COM_STATE}.pose.pose.position.y',
                   f'{W.COM_STATE}.twist.twist.linear.x'],
     W.TORSO_TILT: [f'{W.TORSO_TILT}.data'],
@@ -100,7 +108,7 @@ def analyze(bag: str | Path, out_dir: str | Path, *, push_threshold_n: float = 1
 
     t_sup, sup = _get(d, '/walk/support_foot.data')
     if t_sup is None:
-        t_sup, sup = _get(d, f'{W.LIPM}.data[support]')
+        t_sup, sup = _get(d, _lipm('support'))
     phases = A.support_phases(t_sup, sup) if t_sup is not None else []
     switches = [p.t_start for p in phases[1:]]
     summary['step_count'] = A.step_count(phases)
@@ -150,7 +158,7 @@ def analyze(bag: str | Path, out_dir: str | Path, *, push_threshold_n: float = 1
     c = lat.t_start if lat else None
     fig('fig_8_4_lateral_push.png',
         [[s(f'{W.COM_STATE}.pose.pose.position.y', 'CoM y (filtered, support frame)', 'm', c),
-          s(f'{W.LIPM}.data[origin_y]', 'pendulum origin y', 'm', c)],
+          s(_lipm('origin_y'), 'pendulum origin y', 'm', c)],
          [s(f'{W.GT_COM}.point.y', 'CoM y (ground truth, world)', 'm', c)],
          [force(1, 'push force y', c)]],
         'Fig. 8.4: lateral pendulum motion around a lateral push', marks=marks)
@@ -158,15 +166,15 @@ def analyze(bag: str | Path, out_dir: str | Path, *, push_threshold_n: float = 1
     c = fro.t_start if fro else None
     fig('fig_8_6_frontal_push.png',
         [[s(f'{W.COM_STATE}.twist.twist.linear.x', 'CoM velocity x', 'm/s', c),
-          s(f'{W.LIPM}.data[s_x]', 'step length s_x', 'm', c),
+          s(_lipm('s_x'), 'step length s_x', 'm', c),
           s(f'{W.COM_STATE}.pose.pose.position.y', 'CoM y (filtered)', 'm', c),
-          s(f'{W.LIPM}.data[origin_y]', 'pendulum origin y', 'm', c)],
+          s(_lipm('origin_y'), 'pendulum origin y', 'm', c)],
          [force(0, 'push force x', c)]],
         'Fig. 8.6: sagittal motion around a frontal push', marks=marks)
     fig('fig_8_8_speed_tracking.png',
         [[s(f'{W.COM_STATE}.twist.twist.linear.x', 'CoM velocity x', 'm/s'),
           s(f'{W.CMD_VEL}.linear.x', 'commanded velocity x', 'm/s')],
-         [s(f'{W.LIPM}.data[s_x]', 'step length s_x', 'm'),
+         [s(_lipm('s_x'), 'step length s_x', 'm'),
           s(f'{W.COM_STATE}.pose.pose.position.x', 'CoM x (filtered)', 'm')],
          [s(f'{W.TORSO_TILT}.data', 'additional torso tilt', 'rad')]],
         'Fig. 8.8: speed tracking by torso tilt', marks=marks)
@@ -174,9 +182,9 @@ def analyze(bag: str | Path, out_dir: str | Path, *, push_threshold_n: float = 1
     t_c, vc = _get(d, f'{W.CMD_VEL}.linear.x')
     if t_v is not None and t_c is not None:
         summary['speed_tracking'] = A.error_stats(t_v, vx, t_c, vc)
-    t_p, vp = _get(d, f'{W.LIPM}.data[predicted_vx]')
+    t_p, vp = _get(d, _lipm('predicted_vx'))
     t_px, px = _get(d, f'{W.COM_STATE}.pose.pose.position.x')
-    panel = [s(f'{W.LIPM}.data[predicted_vx]', 'model-predicted velocity x', 'm/s')]
+    panel = [s(_lipm('predicted_vx'), 'model-predicted velocity x', 'm/s')]
     if t_px is not None:
         vmeas = A.phase_velocity(t_px, px, switches)
         panel.append(series_of('measured velocity x (d/dt filtered CoM x)', t_px, vmeas, 'm/s'))

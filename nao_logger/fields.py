@@ -7,7 +7,7 @@ no dots). Examples::
     /joint_states.position[LKneePitch]      # index by joint name (sibling 'name' list)
     /fsr.effort[LFsrFL]
     /joint_commands.points[0].positions[LKneePitch]   # name from the enclosing 'joint_names'
-    /walk/lipm.data[origin_y]               # named layout of /walk/lipm (nao_walk.interfaces.topics)
+    /walk/lipm.position[origin_y]           # a record field (nao_walk.interfaces.records)
     /joint_states.position[*]               # every joint -> one column per name
     /imu.angular_velocity                   # a sub-message -> its numeric leaves (x, y, z)
     /cmd_vel                                # a whole topic -> all numeric leaves (header, covariances skipped)
@@ -22,10 +22,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from nao_walk.interfaces import topics as walk_topics
-
 _NAME_LISTS = ('name', 'names', 'joint_names')
-NAMED_ARRAYS: dict[tuple[str, str], tuple[str, ...]] = {(walk_topics.LIPM, 'data'): walk_topics.LIPM_FIELDS}
 _TOKEN = re.compile(r'\.([A-Za-z_][A-Za-z0-9_]*)|\[([^\]]*)\]')
 
 
@@ -83,8 +80,6 @@ def _fields_of(obj: Any) -> list[str]:
 
 
 def _names_for(topic: str, attr: str | None, parents: Sequence[Any]) -> Sequence[str] | None:
-    if (topic, attr) in NAMED_ARRAYS:
-        return NAMED_ARRAYS[(topic, attr)]
     for parent in reversed(parents):
         for key in _NAME_LISTS:
             names = getattr(parent, key, None)

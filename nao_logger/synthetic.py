@@ -10,12 +10,14 @@ tilt proportional to the speed error; a lateral push prolongs the phase containi
 """
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 from rosbags.typesys import Stores, get_typestore
 
 from nao_walk.interfaces import topics as W
+from nao_walk.interfaces.records import LipmRecord, Record
 from nao_logger.recorder import Recorder
 
 TS = get_typestore(Stores.ROS2_JAZZY)
@@ -68,8 +70,7 @@ def sample_messages(t_s: float = 1.25, joint_names: tuple[str, ...] = ('LKneePit
         positions=np.array([0.1 * (i + 1) for i in range(n)]), velocities=np.zeros(n), accelerations=np.zeros(0),
         effort=np.zeros(0), time_from_start=T['builtin_interfaces/msg/Duration'](sec=0, nanosec=10_000_000))
     traj = T['trajectory_msgs/msg/JointTrajectory'](header=_h(t_s), joint_names=list(joint_names), points=[pt])
-    lipm = np.arange(W.LIPM_SIZE, dtype=float)
-    dim = T['std_msgs/msg/MultiArrayDimension'](label='lipm', size=W.LIPM_SIZE, stride=W.LIPM_SIZE)
+    lipm = record_msg(LipmRecord, t_s, 'l_sole', {n: float(i) for i, n in enumerate(LipmRecord.names())})
     return {
         '/clock': ('rosgraph_msgs/msg/Clock', T['rosgraph_msgs/msg/Clock'](clock=_t(t_s))),
         '/joint_states': ('sensor_msgs/msg/JointState', js),
@@ -88,10 +89,17 @@ def sample_messages(t_s: float = 1.25, joint_names: tuple[str, ...] = ('LKneePit
         W.GT_FALLEN: ('std_msgs/msg/Bool', T['std_msgs/msg/Bool'](data=True)),
         W.SUPPORT_FOOT: ('std_msgs/msg/Int8', T['std_msgs/msg/Int8'](data=-1)),
         W.TORSO_TILT: ('std_msgs/msg/Float64', T['std_msgs/msg/Float64'](data=0.05)),
-        W.LIPM: ('std_msgs/msg/Float64MultiArray', T['std_msgs/msg/Float64MultiArray'](
-            layout=T['std_msgs/msg/MultiArrayLayout'](dim=[dim], data_offset=0), data=lipm)),
+        W.LIPM: ('sensor_msgs/msg/JointState', lipm),
         '/walk/state': ('std_msgs/msg/String', T['std_msgs/msg/String'](data='walking')),
     }
+
+
+def record_msg(cls: type[Record], t_s: float, frame_id: str, values: dict[str, float]):
+    """A record (all fields 0 but ``values``) as the rosbags JointState the nodes publish."""
+    rec = replace(cls.from_values([0.0] * len(cls.names())), **values)
+    return TS.types['sensor_msgs/msg/JointState'](header=_h(t_s, frame_id), name=list(cls.names()),
+                                              position=np.array(rec.values()), velocity=np.zeros(0),
+                                              effort=np.zeros(0))
 
 
 def serialize(msg, msgtype: str) -> bytes:
@@ -142,11 +150,9 @@ def walking_bag(output_dir: str | Path, *, duration_s: float = 12.0, rate_hz: fl
         x_world += v * dt
         y = side * width_m / 2 - side * 0.02 * np.cosh(k * tau) / np.cosh(k * phase_s / 2)
         x_sup = v * tau
-        lipm = np.zeros(W.LIPM_SIZE)
-        lipm[[W.LIPM_INDEX[n] for n in ('t', 't_b', 't_e', 'origin_x', 'origin_y', 's_x', 'predicted_vx',
-                                        'support')]] = [tau, tb - (tb + te) / 2, te - (tb + te) / 2, 0.0,
-                                                        side * width_m / 2, v * phase_s, 1.2 * v, side]
-        dim = T['std_msgs/msg/MultiArrayDimension'](label='lipm', size=W.LIPM_SIZE, stride=W.LIPM_SIZE)
+        lipm = record_msg(LipmRecord, t, 'l_sole' if side > 0 else 'r_sole', dict(
+            t=tau, t_b=tb - (tb + te) / 2, t_e=te - (tb + te) / 2, origin_x=0.0, origin_y=side * width_m / 2,
+            s_x=v * phase_s, predicted_vx=1.2 * v, support=side))
         f = (0.0, push_force_n, 0.0) if push_t_s <= t < push_t_s + push_len_s else \
             (-push_force_n, 0.0, 0.0) if frontal_push_t_s <= t < frontal_push_t_s + push_len_s else (0.0, 0.0, 0.0)
         wrench = T['geometry_msgs/msg/WrenchStamped'](
@@ -154,8 +160,7 @@ def walking_bag(output_dir: str | Path, *, duration_s: float = 12.0, rate_hz: fl
         msgs += [
             ('/clock', 'rosgraph_msgs/msg/Clock', ns, T['rosgraph_msgs/msg/Clock'](clock=_t(t))),
             (W.SUPPORT_FOOT, 'std_msgs/msg/Int8', ns, T['std_msgs/msg/Int8'](data=side)),
-            (W.LIPM, 'std_msgs/msg/Float64MultiArray', ns, T['std_msgs/msg/Float64MultiArray'](
-                layout=T['std_msgs/msg/MultiArrayLayout'](dim=[dim], data_offset=0), data=lipm)),
+            (W.LIPM, 'sensor_msgs/msg/JointState', ns, lipm),
             (W.COM_STATE, 'nav_msgs/msg/Odometry', ns, odometry(t, (x_sup, y, z_c), (v, 0.0, 0.0), 'support', 'com')),
             (W.TORSO_TILT, 'std_msgs/msg/Float64', ns, T['std_msgs/msg/Float64'](data=0.5 * (v_cmd - v))),
             (W.CMD_VEL, 'geometry_msgs/msg/Twist', ns, T['geometry_msgs/msg/Twist'](linear=_v3(v_cmd), angular=_v3())),

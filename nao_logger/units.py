@@ -7,6 +7,10 @@ from __future__ import annotations
 import re
 
 from nao_walk.interfaces import topics as walk_topics
+from nao_walk.interfaces.records import RECORD_TOPICS
+
+# record topics (sensor_msgs/JointState name/value pairs): unit of each named field
+_RECORD_UNITS = {topic: cls.units() for topic, cls in RECORD_TOPICS.items()}
 
 # (message type regex, field regex on the part after the topic) -> unit; first match wins
 _RULES: list[tuple[str, str, str]] = [
@@ -48,10 +52,9 @@ def unit(topic: str, msgtype: str, field_text: str) -> str:
     for prefix, u in _TOPIC_UNITS.items():
         if field_text.startswith(prefix):
             return u
-    if topic == walk_topics.LIPM:
-        m = re.search(r'\[(\w+)\]', rest)
-        if m:
-            return walk_topics.LIPM_UNITS.get(m.group(1), '')
+    if topic in _RECORD_UNITS:
+        m = re.search(r'\.position\[(\w+)\]', rest)
+        return _RECORD_UNITS[topic].get(m.group(1), '') if m else ''
     for type_re, field_re, u in _RULES:
         if re.fullmatch(type_re, msgtype) and re.search(field_re, rest):
             return u

@@ -20,7 +20,7 @@ def test_cli_plot_panels(tmp_path):
                  '-o', str(out)]) == 0
     data = out.read_bytes()
     assert data.startswith(PNG) and len(data) > 10_000
-    assert main(['plot', str(bag), '/walk/lipm.data[nope]', '-o', str(tmp_path / 'q.png')]) == 2
+    assert main(['plot', str(bag), '/walk/lipm.position[nope]', '-o', str(tmp_path / 'q.png')]) == 2
     assert not (tmp_path / 'q.png').exists()
 
 
@@ -42,7 +42,7 @@ def test_plot_panels_and_units(tmp_path):
     ('/imu', 'sensor_msgs/msg/Imu', '/imu.linear_acceleration.z', 'm/s^2'),
     ('/sim/ground_truth/torso', 'nav_msgs/msg/Odometry', '/sim/ground_truth/torso.twist.twist.linear.x', 'm/s'),
     ('/sim/push', 'geometry_msgs/msg/WrenchStamped', '/sim/push.wrench.force.y', 'N'),
-    ('/walk/lipm', 'std_msgs/msg/Float64MultiArray', '/walk/lipm.data[predicted_vx]', 'm/s'),
+    ('/walk/lipm', 'sensor_msgs/msg/JointState', '/walk/lipm.position[predicted_vx]', 'm/s'),
     ('/walk/torso_tilt', 'std_msgs/msg/Float64', '/walk/torso_tilt.data', 'rad'),
 ])
 def test_units(topic, msgtype, field, expected):

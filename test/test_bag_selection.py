@@ -4,7 +4,7 @@ from __future__ import annotations
 import pytest
 
 from nao_logger import fields as F
-from nao_walk.interfaces import topics as wt
+from nao_walk.interfaces.records import LipmRecord
 from nao_logger.selection import SelectionError, TopicSelection, split_patterns
 from nao_logger.synthetic import sample_messages
 
@@ -40,7 +40,7 @@ def test_field_paths_resolve_by_name_index_and_layout():
     assert F.resolve(s['/joint_states'], F.parse('joint_states.effort[0]')) == pytest.approx(3.0)
     assert F.resolve(s['/joint_commands'], F.parse('/joint_commands.points[0].positions[RKneePitch]')) == \
         pytest.approx(0.2)
-    assert F.resolve(s['/walk/lipm'], F.parse('/walk/lipm.data[origin_y]')) == 4.0
+    assert F.resolve(s['/walk/lipm'], F.parse('/walk/lipm.position[origin_y]')) == 4.0
     assert F.parse('/fsr.effort[LFsrFL]').tokens == (('attr', 'effort'), ('index', 'LFsrFL'))
     assert F.parse('/a/b.c[2].d').text == '/a/b.c[2].d'
 
@@ -55,7 +55,8 @@ def test_field_expansion():
     assert twist[0] == '/cmd_vel.linear.x' and len(twist) == 6
     odom = [p.text for p in F.expand(s['/sim/ground_truth/torso'], F.parse('/sim/ground_truth/torso'))]
     assert '/sim/ground_truth/torso.pose.pose.position.x' in odom and not any('covariance' in n for n in odom)
-    assert len(F.expand(s['/walk/lipm'], F.parse('/walk/lipm'))) == wt.LIPM_SIZE
+    lipm = [p.text for p in F.expand(s['/walk/lipm'], F.parse('/walk/lipm'))]
+    assert lipm == [f'/walk/lipm.position[{n}]' for n in LipmRecord.names()]
 
 
 @pytest.mark.parametrize('path, msg', [

@@ -1,5 +1,6 @@
-"""lipm_model node in the test process: /walk/com_state + /walk/gait_command in, /walk/lipm out
-(one answer per CoM state, stamps, idle/walk, rejected inputs, open-loop watchdog)."""
+"""lipm_model node in the test process: walk/com_state + walk/gait_command in, walk/lipm out
+(one answer per CoM state, stamps, idle/walk, rejected inputs, open-loop watchdog, a missing
+feedback command never holds a cycle)."""
 from __future__ import annotations
 
 import math
@@ -13,17 +14,34 @@ from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import Log
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from std_msgs.msg import Float64MultiArray
+from sensor_msgs.msg import JointState
 
 from nao_walk.interfaces import topics as wt
+from nao_walk.interfaces.records import GaitCommandRecord, LipmRecord, RecordCodec
 from nao_walk.lipm.phase import Side, Step, StepCommand
-from nao_walk.nodes.lipm_model_node import LipmModelNode
-from nao_walk.nodes.lipm_msg import FLAG_BITS, pack_command, unpack
 from nao_walk.lipm.pendulum_model import GaitCommand, GaitMode
+from nao_walk.nodes.lipm_model_node import LipmModelNode
+from nao_walk.nodes.record_convert import pendulum_output
 
 QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
-CLOSED = FLAG_BITS['closed_loop']
-ACTIVE = FLAG_BITS['active']
+LIPM = RecordCodec(LipmRecord)
+GAIT = RecordCodec(GaitCommandRecord)
+
+
+def command_msg(cmd: GaitCommand, stamp_ns: int) -> JointState:
+    """``cmd`` as the engine publishes it (estimator fields: single support, zeros)."""
+    c, o = cmd.command, cmd.other_sole
+    rec = GaitCommandRecord(mode=int(cmd.mode), vx=c.vx, vy=c.vy, wz=c.wz, support=int(cmd.support),
+                            other_x=o.x, other_y=o.y, other_yaw=o.theta,
+                            final_allowed=cmd.final_allowed, model_support=int(cmd.support),
+                            double_support=False, com_target_x=0.0, com_target_y=0.0,
+                            origin_x=0.0, origin_y=0.0)
+    return GAIT.to_msg(rec, stamp_ns, 'l_sole')
+
+
+def unpack(answer):
+    rec, ns, _frame = answer
+    return pendulum_output(rec, ns), ns
 
 
 class Harness:
@@ -39,14 +57,13 @@ class Harness:
         self.ex = SingleThreadedExecutor()
         self.ex.add_node(self.dut)
         self.ex.add_node(self.node)
-        self.lipm: list[tuple[list[float], float]] = []      # (data, receive time)
+        self.lipm: list[tuple[LipmRecord, int, str]] = []      # (record, stamp, frame)
         self.logs: list[Log] = []
-        self.node.create_subscription(Float64MultiArray, wt.LIPM,
-                                      lambda m: self.lipm.append((list(m.data), time.monotonic())),
-                                      QOS)
+        self.node.create_subscription(JointState, wt.LIPM,
+                                      lambda m: self.lipm.append(LIPM.from_msg(m)), QOS)
         self.node.create_subscription(Log, '/rosout', self._on_log, QOS)
         self.pub_com = self.node.create_publisher(Odometry, wt.COM_STATE, QOS)
-        self.pub_cmd = self.node.create_publisher(Float64MultiArray, wt.GAIT_COMMAND, QOS)
+        self.pub_cmd = self.node.create_publisher(JointState, wt.GAIT_COMMAND, QOS)
         self.base_ns = 0
         self.n_com = 0
         self.cmd = GaitCommand()
@@ -95,11 +112,10 @@ class Harness:
         msg.twist.twist.linear.x, msg.twist.twist.linear.y = vx, vy
         return msg
 
-    def answers(self, ns: int) -> list[list[float]]:
-        i_s, i_n = wt.LIPM_INDEX['stamp_sec'], wt.LIPM_INDEX['stamp_nanosec']
-        return [d for d, _ in self.lipm if int(d[i_s]) * 1_000_000_000 + int(d[i_n]) == ns]
+    def answers(self, ns: int) -> list[tuple[LipmRecord, int, str]]:
+        return [a for a in self.lipm if a[1] == ns]
 
-    def send_com(self, timeout_s=2.0, **kw) -> list[float]:
+    def send_com(self, timeout_s=2.0, **kw) -> tuple[LipmRecord, int, str]:
         """Publish one CoM state and wait for its /walk/lipm answer."""
         ns = self.next_stamp()
         self.pub_com.publish(self.com_msg(ns, **kw))
@@ -112,9 +128,7 @@ class Harness:
         """Publish ``cmd`` as the engine's answer to the last answered cycle."""
         self.cmd = cmd
         stamped = replace(cmd, stamp_ns=self.answered_ns)
-        msg = Float64MultiArray()
-        msg.data = pack_command(stamped)
-        self.pub_cmd.publish(msg)
+        self.pub_cmd.publish(command_msg(cmd, self.answered_ns))
         assert self.spin_until(lambda: self.dut.command == stamped, 2.0), 'command not received'
 
     def close(self) -> None:
@@ -136,12 +150,12 @@ def harness(monkeypatch, tmp_path):
         h.close()
 
 
-def _field(data, name):
-    return data[wt.LIPM_INDEX[name]]
+def _closed(answer) -> bool:
+    return answer[0].closed_loop
 
 
-def _flags(data) -> int:
-    return int(_field(data, 'flags'))
+def _active(answer) -> bool:
+    return answer[0].active
 
 
 WALK = GaitCommand(GaitMode.WALK, StepCommand(0.0), Side.LEFT, Step(0.0, -0.1, 0.0))
@@ -162,7 +176,7 @@ def test_idle_then_walk_answers_each_com_state_with_its_stamp(harness):
         assert not out.active and out.closed_loop and out.side == Side.LEFT
         assert (out.t_b, out.t_e, out.step.y) == (0.0, 0.0, 0.0)
         assert (out.measured.x, out.measured.y) == pytest.approx((0.0, -0.05), abs=1e-12)
-        assert _flags(d) == CLOSED
+        assert _closed(d) and not _active(d) and d[2] == 'l_sole'
     # idle follows the command's support side
     h.send_command(GaitCommand(GaitMode.IDLE, support=Side.RIGHT, other_sole=Step(0, 0.1, 0)))
     out, _ = unpack(h.send_com(y=0.05, frame='r_sole'))
@@ -180,7 +194,7 @@ def test_idle_then_walk_answers_each_com_state_with_its_stamp(harness):
         assert out.t_b < 0.0 < out.t_e
         assert out.step.x == pytest.approx(0.0, abs=1e-9)
         assert out.step.y == pytest.approx(-0.1, abs=1e-9)
-        assert _flags(d) == ACTIVE | CLOSED
+        assert _closed(d) and _active(d)
         # same state every cycle: the re-fitted phase time stays before the reversal
         assert out.phase_time == pytest.approx(-0.0550, abs=5e-4)
     assert h.dut.model.phase is not None and h.dut.rejected == 0
@@ -189,7 +203,7 @@ def test_idle_then_walk_answers_each_com_state_with_its_stamp(harness):
     sent = [h.base_ns + n * 10_000_000 for n in range(h.n_com)]
     assert all(len(h.answers(ns)) == 1 for ns in sent)
     assert len(h.lipm) == len(sent)
-    assert all(len(d) == wt.LIPM_SIZE for d, _ in h.lipm)
+    assert h.dut.stale_commands == 0
 
 
 def test_rejects_bad_com_states_and_gait_commands(harness):
@@ -204,7 +218,7 @@ def test_rejects_bad_com_states_and_gait_commands(harness):
     for msg in bad:
         h.pub_com.publish(msg)
     assert h.spin_until(lambda: h.dut.rejected == len(bad), 2.0)
-    assert h.spin_until(lambda: any('rejected input' in m.msg and '/walk/com_state' in m.msg
+    assert h.spin_until(lambda: any('rejected input' in m.msg and 'walk/com_state' in m.msg
                                     for m in h.logs), 2.0), 'no warning on /rosout'
     for msg in bad:
         assert h.answers(_stamp_ns(msg)) == []
@@ -212,11 +226,13 @@ def test_rejects_bad_com_states_and_gait_commands(harness):
     out, _ = unpack(h.send_com(vy=0.1))
     assert out.active and out.closed_loop and out.t_b < 0.0 < out.t_e
     # malformed gait commands: rejected, the WALK command is kept
-    for data in ([1.0, 0.0, 0.0], pack_command(WALK) + [0.0],
-                 [9.0] + pack_command(WALK)[1:], [math.nan] * wt.GAIT_COMMAND_SIZE):
-        msg = Float64MultiArray()
-        msg.data = data
-        h.pub_cmd.publish(msg)
+    good = command_msg(WALK, h.answered_ns)
+    names, values = list(good.name), list(good.position)
+    mode = names.index('mode')
+    for n, v in ((names[:3], values[:3]), (names, values + [0.0]),
+                 (names, values[:mode] + [9.0] + values[mode + 1:]),
+                 (names, [math.nan] * len(values))):
+        h.pub_cmd.publish(JointState(header=good.header, name=n, position=v))
     assert h.spin_until(lambda: h.dut.rejected == len(bad) + 4, 2.0)
     assert replace(h.dut.command, stamp_ns=0) == WALK
     out, _ = unpack(h.send_com(vy=0.1))
@@ -238,12 +254,13 @@ def test_runs_open_loop_when_com_state_stops(harness):
     assert len(h.lipm) == 1
     h.send_command(WALK)
     for _ in range(3):
-        assert _flags(h.send_com(vy=0.1)) == ACTIVE | CLOSED
+        d = h.send_com(vy=0.1)
+        assert _active(d) and _closed(d)
     last_com_ns = h.base_ns + (h.n_com - 1) * 10_000_000
     n_before = len(h.lipm)
 
     def open_loop():
-        return [d for d, _ in h.lipm[n_before:] if not _flags(d) & CLOSED]
+        return [d for d in h.lipm[n_before:] if not _closed(d)]
 
     # no CoM state for > open_loop_after_s (node clock = wall time): open-loop outputs
     assert h.spin_until(lambda: len(open_loop()) >= 5, 3.0), 'no open-loop output'
@@ -252,7 +269,7 @@ def test_runs_open_loop_when_com_state_stops(harness):
     stamps = []
     for d in ol:
         out, stamp = unpack(d)
-        assert out.active and not out.closed_loop and _flags(d) & ACTIVE
+        assert out.active and not out.closed_loop and _active(d)
         assert stamp > last_com_ns + h.dut.open_loop_after_s * 1e9
         assert out.t_b <= out.phase_time
         stamps.append(stamp)
@@ -263,7 +280,7 @@ def test_runs_open_loop_when_com_state_stops(harness):
     h.pub_com.publish(h.com_msg(ns, vy=0.1))
     assert h.spin_until(lambda: h.answers(ns), 2.0)
     d = h.answers(ns)[0]
-    assert _flags(d) & (ACTIVE | CLOSED) == ACTIVE | CLOSED
+    assert _active(d) and _closed(d)
     # back to idle (the engine's answer to that state): the phase ends, the watchdog falls silent
     h.answered_ns = ns
     h.send_command(GaitCommand(GaitMode.IDLE))
@@ -276,9 +293,9 @@ def test_runs_open_loop_when_com_state_stops(harness):
     assert len(h.lipm) == n_idle
 
 
-def test_next_com_state_waits_for_the_gait_command_of_the_previous_cycle(harness):
-    # a loaded machine may deliver CoM state k+1 before the engine's command answering k:
-    # the node holds it and plans with the new command once that is in
+def test_a_missing_feedback_command_never_holds_the_next_cycle(harness):
+    # the engine's command answering cycle k is not in when the CoM state of k+1 arrives: the
+    # node answers at once with the command it has, and counts and logs the stale cycle
     h = harness
     h.start_stamps(2.0)
     h.send_command(WALK)
@@ -286,12 +303,16 @@ def test_next_com_state_waits_for_the_gait_command_of_the_previous_cycle(harness
     k = h.next_stamp()
     h.pub_com.publish(h.com_msg(k, vy=0.1))           # answered; no command for k sent
     assert h.spin_until(lambda: h.answers(k), 2.0)
+    assert h.dut.stale_commands == 0
     k1 = h.next_stamp()
     h.pub_com.publish(h.com_msg(k1, vy=0.1))
-    h.spin_for(0.1)
-    assert h.answers(k1) == [] and h.dut.gate.holding
-    h.answered_ns = k
-    h.send_command(GaitCommand(GaitMode.IDLE))         # the engine's answer to k
     assert h.spin_until(lambda: h.answers(k1), 2.0)
     out, _ = unpack(h.answers(k1)[0])
-    assert not out.active                             # planned with the command it waited for
+    assert out.active and h.dut.stale_commands == 1   # planned with the WALK it had
+    assert h.spin_until(lambda: any('runs with the gait command' in m.msg for m in h.logs), 2.0)
+    h.answered_ns = k1
+    h.send_command(GaitCommand(GaitMode.IDLE))         # the engine's answer to k1
+    k2 = h.next_stamp()
+    h.pub_com.publish(h.com_msg(k2, vy=0.1))
+    assert h.spin_until(lambda: h.answers(k2), 2.0)
+    assert not unpack(h.answers(k2)[0])[0].active and h.dut.stale_commands == 1

@@ -11,7 +11,7 @@ from mcap.reader import make_reader
 from rclpy.serialization import deserialize_message
 from rosbags.highlevel import AnyReader
 
-from nao_walk.interfaces.topics import LIPM_SIZE
+from nao_walk.interfaces.records import LipmRecord
 from nao_logger import recorder as R
 from nao_logger.logger_node import message_class
 from nao_logger.repair import repair
@@ -39,8 +39,9 @@ def test_round_trip_every_graph_type(tmp_path):
     assert list(js.name) == ['LKneePitch', 'RKneePitch']
     assert js.position.tolist() == pytest.approx([0.5, 0.6])
     assert js.header.stamp.sec == 1 and js.header.stamp.nanosec == 250_000_000
-    lipm = deserialize_message(got[-2][3], message_class('std_msgs/msg/Float64MultiArray'))
-    assert lipm.data.tolist() == list(np.arange(float(LIPM_SIZE)))
+    lipm = deserialize_message(got[-2][3], message_class('sensor_msgs/msg/JointState'))
+    assert list(lipm.name) == list(LipmRecord.names())
+    assert lipm.position.tolist() == list(np.arange(float(len(LipmRecord.names()))))
     # the mcap reader (independent implementation) sees the same messages and schemas
     names = []
     for path in sorted(bag.glob('*.mcap')):

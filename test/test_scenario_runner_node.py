@@ -3,15 +3,17 @@ sim-time /cmd_vel cadence, timeline events (cmd_vel, push, kill, start, stop), r
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 import random
 
 import pytest
 import rclpy
 from geometry_msgs.msg import PointStamped
 from nav_msgs.msg import Odometry
-from std_msgs.msg import Bool, Float64MultiArray, String
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Bool, String
 
-from nao_walk.interfaces import topics as wt
+from nao_walk.interfaces.records import LipmRecord, RecordCodec
 from nao_walk.scenario.runner_node import CMD_PERIOD_S, make_runner_node
 from nao_walk.scenario.types import CmdVel, Event, Push, Scenario
 
@@ -128,12 +130,13 @@ def test_topic_callbacks_record_with_scenario_time(runner):
     node._point(node.rec.com, point(T0_NS + 50_000_000, 0.01, -0.02))
     node._point(node.rec.zmp, point(T0_NS - 50_000_000, 0.0, 0.0))    # before t = 0: dropped
     assert node.rec.com == [(pytest.approx(0.05), 0.01, -0.02)] and node.rec.zmp == []
-    data = [0.0] * wt.LIPM_SIZE
-    for name, value in (('origin_x', 0.01), ('origin_y', -0.02), ('com_target_x', 0.03),
-                        ('com_target_y', -0.04), ('support', 1.0)):
-        data[wt.LIPM_INDEX[name]] = value
-    node._on_lipm(Float64MultiArray(data=data))
-    node._on_lipm(Float64MultiArray(data=data[:-1]))                   # short: ignored
+    rec = replace(LipmRecord.from_values([0.0] * len(LipmRecord.names())), origin_x=0.01,
+                  origin_y=-0.02, com_target_x=0.03, com_target_y=-0.04, support=1)
+    codec = RecordCodec(LipmRecord)
+    node._on_lipm(codec.to_msg(rec, T0_NS, 'l_sole'))
+    full = codec.to_msg(rec, T0_NS, 'l_sole')
+    short = JointState(header=full.header, name=full.name[1:], position=full.position[1:])
+    node._on_lipm(short)                                               # a field missing: ignored
     assert node.rec.lipm == [(pytest.approx(0.1), 0.01, -0.02, 0.03, -0.04, 1.0)]
     for state in ('standing', 'standing', 'walking', 'walking', 'standing'):
         node._on_gait_state(String(data=state))

@@ -24,6 +24,7 @@ from typing import Any, ClassVar, Generic, Sequence, TypeVar
 
 from sensor_msgs.msg import JointState
 
+from nao_walk.interfaces import topics
 from nao_walk.interfaces.stamps import ns_to_time, time_to_ns
 
 R = TypeVar('R', bound='Record')
@@ -102,7 +103,7 @@ class RecordCodec(Generic[R]):
     def __init__(self, cls: type[R]) -> None:
         self.cls = cls
         self.names = cls.names()
-        self._index = {n: i for i, n in enumerate(self.names)}
+        self._name_list = list(self.names)
         self._msg = JointState()
         self._msg.name = list(self.names)
 
@@ -119,7 +120,7 @@ class RecordCodec(Generic[R]):
         names, values = msg.name, msg.position
         if len(values) != len(names):
             raise RecordError(f'{len(names)} names but {len(values)} values')
-        if list(names) == self._msg.name:
+        if list(names) == self._name_list:
             ordered: Sequence[float] = values
         else:
             index = {n: i for i, n in enumerate(names)}
@@ -223,4 +224,6 @@ class TargetsRecord(Record):
 
 # gait state codes of TargetsRecord.state (values of nao_walk.gait.GaitState)
 GAIT_STATES: tuple[str, ...] = ('stand', 'starting', 'walking', 'stopping', 'fallen')
-RECORDS: tuple[type[Record], ...] = (LipmRecord, GaitCommandRecord, TargetsRecord)
+RECORD_TOPICS: dict[str, type[Record]] = {topics.LIPM: LipmRecord,
+                                          topics.GAIT_COMMAND: GaitCommandRecord,
+                                          topics.TARGETS: TargetsRecord}

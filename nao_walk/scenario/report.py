@@ -27,7 +27,7 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, NamedTuple, Sequence
 
 import numpy as np
 
@@ -54,6 +54,17 @@ class PushRecord:
         return self.force_N * self.duration_s
 
 
+class LipmSample(NamedTuple):
+    """One /walk/lipm record as the report keeps it (support-foot ground frame)."""
+
+    t: float                 # scenario time [s]
+    origin_x: float          # pendulum origin [m]
+    origin_y: float
+    com_target_x: float      # CoM target [m]
+    com_target_y: float
+    support: float           # +1 left, -1 right
+
+
 @dataclass
 class Recording:
     """Samples collected by the runner (tuples, scenario time first)."""
@@ -63,7 +74,7 @@ class Recording:
     com: list[tuple[float, ...]] = field(default_factory=list)        # t, x, y: gt CoM (world)
     zmp: list[tuple[float, ...]] = field(default_factory=list)        # t, x, y: gt ZMP (world)
     com_state: list[tuple[float, ...]] = field(default_factory=list)  # t, x, y: /walk/com_state
-    lipm: list[tuple[float, ...]] = field(default_factory=list)  # t, origin xy, target xy, support
+    lipm: list[LipmSample] = field(default_factory=list)              # from /walk/lipm
     cmd: list[tuple[float, float, float, float]] = field(default_factory=list)  # t, vx, vy, wz
     pushes: list[PushRecord] = field(default_factory=list)
 
@@ -128,16 +139,16 @@ def push_outcome(push: PushRecord, fall_time_s: float | None, end_s: float,
             'survived': survived, 'window_complete': end_s >= horizon}
 
 
-def phase_switches(lipm: Sequence[Sequence[float]]) -> list[float]:
-    """Times [s] at which the ``support`` field (index 5) of the /walk/lipm samples changes
-    between left (+1) and right (-1)."""
+def phase_switches(lipm: Sequence[LipmSample]) -> list[float]:
+    """Times [s] at which the ``support`` of the /walk/lipm samples changes between left (+1)
+    and right (-1)."""
     switches, last = [], None
-    for row in lipm:
-        if len(row) < 6 or row[5] not in (1.0, -1.0):
+    for row in map(LipmSample._make, lipm):
+        if row.support not in (1.0, -1.0):
             continue
-        if last is not None and row[5] != last:
-            switches.append(float(row[0]))
-        last = row[5]
+        if last is not None and row.support != last:
+            switches.append(float(row.t))
+        last = row.support
     return switches
 
 
@@ -246,8 +257,9 @@ def plot_com_origin(path: Path, rec: Recording) -> str:
             series.append(('CoM (filtered, support foot)', np.asarray(rec.com_state), 1, 2, '-'))
         if rec.lipm:
             lp = np.asarray(rec.lipm)
-            series.append(('pendulum origin', lp, 1, 2, '--'))
-            series.append(('CoM target', lp, 3, 4, ':'))
+            col = {name: i for i, name in enumerate(LipmSample._fields)}
+            series.append(('pendulum origin', lp, col['origin_x'], col['origin_y'], '--'))
+            series.append(('CoM target', lp, col['com_target_x'], col['com_target_y'], ':'))
         frame = 'support-foot ground frame'
     else:
         series = []

@@ -18,7 +18,7 @@ import math
 import time
 from typing import TYPE_CHECKING
 
-from nao_walk.scenario.report import PushRecord, Recording, yaw_of_quaternion
+from nao_walk.scenario.report import LipmSample, PushRecord, Recording, yaw_of_quaternion
 from nao_walk.scenario.graph import Graph
 from nao_walk.scenario.types import CmdVel, Event, Scenario, Timeline
 
@@ -41,13 +41,15 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
     from rclpy.node import Node
     from rclpy.parameter import Parameter
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-    from std_msgs.msg import Bool, Float64MultiArray, String
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import Bool, String
     from std_srvs.srv import Trigger
     from nao_walk.interfaces import topics as wt
+    from nao_walk.interfaces.records import LipmRecord, RecordCodec, RecordError
 
     reliable = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
     best_effort = QoSProfile(depth=100, reliability=ReliabilityPolicy.BEST_EFFORT)
-    li = wt.LIPM_INDEX
+    lipm_codec = RecordCodec(LipmRecord)
 
     class ScenarioRunner(Node):
         """Thin node: timeline events -> messages; ground truth and /walk/* -> Recording."""
@@ -84,7 +86,7 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
             self.create_subscription(PointStamped, '/sim/ground_truth/zmp',
                                      lambda m: self._point(self.rec.zmp, m), reliable)
             self.create_subscription(Odometry, wt.COM_STATE, self._on_com_state, best_effort)
-            self.create_subscription(Float64MultiArray, wt.LIPM, self._on_lipm, best_effort)
+            self.create_subscription(JointState, wt.LIPM, self._on_lipm, best_effort)
             self.create_subscription(String, '/walk/gait_state', self._on_gait_state, best_effort)
             self.gait_states: list[list] = []
 
@@ -105,11 +107,14 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
                 self.rec.com_state.append((t, p.x, p.y))
 
         def _on_lipm(self, msg) -> None:
-            d = msg.data
-            if len(d) < wt.LIPM_SIZE or self.t0_ns is None or self.done:
+            if self.t0_ns is None or self.done:
                 return
-            self.rec.lipm.append((self.t, d[li['origin_x']], d[li['origin_y']],
-                                  d[li['com_target_x']], d[li['com_target_y']], d[li['support']]))
+            try:
+                r = lipm_codec.from_msg(msg)[0]
+            except RecordError:
+                return
+            self.rec.lipm.append(LipmSample(self.t, r.origin_x, r.origin_y, r.com_target_x,
+                                            r.com_target_y, float(r.support)))
 
         def _on_gait_state(self, msg) -> None:
             if self.t0_ns is None or self.done:
