@@ -51,7 +51,7 @@ def graph(tmp_path_factory):
     try:
         # a long lockstep timeout: a loaded machine slows the graph down but never makes the
         # bridge step without its answer (the kill tests keep the default)
-        g.bring_up(30.0, 'lockstep_timeout_s:=1.5')
+        g.bring_up(90.0, 'lockstep_timeout_s:=1.5')
         yield g
     finally:
         g.close()
@@ -130,7 +130,7 @@ class TestSharedGraph:
         assert not g.fallen_since(t2), g.fall_report(t2)
         z = [v for t, v in g.torso_z if t >= t2]
         assert min(z) > TORSO_MIN_Z_M, f'torso dropped to {min(z):.3f} m'
-        step_x = [d[5] for t, d in g.lipm if t >= t2]
+        step_x = [r.s_x for t, r in g.lipm if t >= t2]
         assert min(step_x) >= LIPM['step_x_min_m'] - 1e-9
         assert min(step_x) < -0.005                 # it does step backwards
         assert g.spin_sim(1.0), g.tails()
@@ -197,7 +197,7 @@ def test_estimator_killed_engine_stops_and_bridge_runs_on(fresh_graph):
     assert g.alive('sim_bridge') and g.alive('walking_engine') and g.alive('kinematics')
     assert g.alive('lipm_model')
     log = g.log('lipm_model')
-    m = re.search(r'no /walk/com_state for ([0-9.]+) s: pendulum model runs open loop', log)
+    m = re.search(r'no walk/com_state for ([0-9.]+) s: pendulum model runs open loop', log)
     assert m, log[-2000:]
     assert float(m.group(1)) <= 0.5
     assert 'sensor timeout: stopping open loop' in g.log('walking_engine'), \
@@ -226,7 +226,7 @@ def test_lipm_model_killed_engine_stands_and_bridge_runs_on(fresh_graph):
     assert g.spin_sim(1.0, timeout_s=30.0), f'/clock stopped\n{g.tails()}'
     assert g.alive('sim_bridge') and g.alive('walking_engine') and g.alive('kinematics')
     log = g.log('walking_engine')
-    m = re.search(r'no /walk/lipm for ([0-9.]+) s: standing', log)
+    m = re.search(r'no walk/lipm for ([0-9.]+) s: standing', log)
     assert m, log[-2000:]
     assert float(m.group(1)) <= 0.5
     # the engine stands with both feet down and keeps the kinematics fed with finite commands

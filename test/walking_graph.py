@@ -8,7 +8,6 @@ stops everything (SIGINT, wait, SIGKILL) and is safe to call twice.
 """
 from __future__ import annotations
 
-import math
 import os
 import random
 import signal
@@ -25,9 +24,11 @@ from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Bool, Float64MultiArray, String
+from std_msgs.msg import Bool, String
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
+
+from nao_walk.interfaces.records import LipmRecord, RecordCodec, RecordError
 
 BIN = Path(sys.executable).parent
 CONTROLLERS = ('state_estimator', 'lipm_model', 'walking_engine', 'kinematics')
@@ -68,7 +69,8 @@ class WalkingGraph:
         self.joint_states: list[int] = []
         self.commands: list[tuple[int, list[float]]] = []
         self.stiffness: list[tuple[int, list[float]]] = []
-        self.lipm: list[tuple[int, list[float]]] = []
+        self.lipm: list[tuple[int, LipmRecord]] = []    # (time of the last /clock [ns], record)
+        self._lipm_codec = RecordCodec(LipmRecord)
         self.gait: list[tuple[int, str]] = []        # (time of the last /clock [ns], state)
         self.com_state: list[int] = []
         self.fallen: list[tuple[int, bool]] = []
@@ -82,7 +84,7 @@ class WalkingGraph:
             (ns(m.header.stamp), list(m.points[0].positions) if m.points else [])), QOS)
         n.create_subscription(JointTrajectory, '/joint_stiffness', lambda m: self.stiffness.append(
             (ns(m.header.stamp), list(m.points[0].positions) if m.points else [])), QOS)
-        n.create_subscription(Float64MultiArray, '/walk/lipm', self._on_lipm, QOS)
+        n.create_subscription(JointState, '/walk/lipm', self._on_lipm, QOS)
         n.create_subscription(String, '/walk/gait_state', lambda m: self.gait.append(
             (self.now_ns(), m.data)), QOS)
         n.create_subscription(Odometry, '/walk/com_state',
@@ -105,8 +107,11 @@ class WalkingGraph:
         self.torso_z.append((ns(msg.header.stamp), p.z))
         self.torso_x.append((ns(msg.header.stamp), p.x))
 
-    def _on_lipm(self, msg: Float64MultiArray) -> None:
-        self.lipm.append((self.now_ns(), list(msg.data)))
+    def _on_lipm(self, msg: JointState) -> None:
+        try:
+            self.lipm.append((self.now_ns(), self._lipm_codec.from_msg(msg)[0]))
+        except RecordError:
+            pass
 
     def now_ns(self) -> int:
         """Latest sim time seen on /clock (0 before the first message)."""
@@ -148,9 +153,11 @@ class WalkingGraph:
     def alive(self, name: str) -> bool:
         return self.procs[name].poll() is None
 
-    def bring_up(self, discovery_timeout_s: float = 30.0, *bridge_params: str) -> None:
-        """Start the four controller nodes, wait until the test node sees their endpoints, then
-        start the bridge (it waits for the controller itself) and wait for the first /walk/lipm."""
+    def bring_up(self, discovery_timeout_s: float = 90.0, *bridge_params: str,
+                 before_bridge=None) -> None:
+        """Start the four controller nodes, wait until the test node sees their endpoints (a
+        loaded 2-core machine needs ~40 s to start them), call ``before_bridge()``, then start
+        the bridge (it waits for the controller itself) and wait for the first /walk/lipm."""
         for name in CONTROLLERS:
             self.start(name, 'use_sim_time:=true')
         n = self.node
@@ -158,7 +165,7 @@ class WalkingGraph:
             n.count_publishers('/joint_commands') > 0 and n.count_publishers('/walk/targets') > 0
             and n.count_publishers('/walk/com_state') > 0 and n.count_publishers('/walk/lipm') > 0
             and n.count_publishers('/walk/gait_command') > 0
-            and n.count_subscribers('/walk/gait_command') > 0
+            and n.count_subscribers('/walk/gait_command') > 1
             and n.count_subscribers('/walk/lipm') > 1
             and n.count_subscribers('/joint_states') > 0 and n.count_subscribers('/imu') > 0
             and n.count_subscribers('/fsr') > 0 and n.count_subscribers('/walk/targets') > 0
@@ -167,6 +174,8 @@ class WalkingGraph:
                     if name.startswith('/walk/'))), discovery_timeout_s)
         if not ready:
             raise GraphError('controller nodes not discovered\n' + self.tails())
+        if before_bridge is not None:
+            before_bridge()
         self.start('sim_bridge', 'startup_wait_s:=10.0', *bridge_params)
         if not self.spin_until(lambda: self.lipm and self.gait and self.clock, discovery_timeout_s):
             raise GraphError('no /walk/lipm from the running graph\n' + self.tails())
@@ -239,8 +248,7 @@ class WalkingGraph:
         return [s for t, s in self.gait if t >= t_ns]
 
     def supports_since(self, t_ns: int) -> list[int]:
-        return [int(round(d[12])) for t, d in self.lipm if t >= t_ns and len(d) > 12
-                and math.isfinite(d[12])]
+        return [r.support for t, r in self.lipm if t >= t_ns]
 
     def fallen_since(self, t_ns: int) -> bool:
         return any(f for t, f in self.fallen if t >= t_ns)
@@ -251,8 +259,9 @@ class WalkingGraph:
         if not falls:
             return 'no fall'
         tf = falls[0]
-        rows = [f'{t * 1e-9:.2f}s s_x={d[5]:+.3f} s_y={d[6]:+.3f} vx={d[8]:+.3f} vy={d[9]:+.3f} '
-                f'sup={int(d[12]):+d}' for t, d in self.lipm if tf - int(1.5e9) <= t <= tf][::10]
+        rows = [f'{t * 1e-9:.2f}s s_x={r.s_x:+.3f} s_y={r.s_y:+.3f} vx={r.predicted_vx:+.3f} '
+                f'vy={r.predicted_vy:+.3f} sup={r.support:+d}'
+                for t, r in self.lipm if tf - int(1.5e9) <= t <= tf][::10]
         states = sorted(set(s for t, s in self.gait if t >= tf))
         return (f'sim fell at {tf * 1e-9:.2f} s (window from {t_ns * 1e-9:.2f} s); engine states '
                 f'after: {states}\n' + '\n'.join(rows))

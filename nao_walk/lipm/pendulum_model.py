@@ -92,7 +92,7 @@ class GaitCommand:
 class PendulumOutput:
     """Model state after one cycle; positions in the ground frame of ``side`` [m, m/s, s].
 
-    Everything but ``phase`` travels on /walk/lipm (:mod:`nao_walk.nodes.lipm_msg`).
+    Everything but ``phase`` travels on /walk/lipm (:class:`nao_walk.interfaces.records.LipmRecord`).
     ``active``: a phase runs (False while idle); ``phase_time``, ``t_b``, ``t_e``: model times;
     ``step``: planned next footstep; ``origin``: pendulum origin (x, y); ``prediction``: model
     CoM ``dead_time_s`` ahead (the CoM target); ``model_now``: model CoM now (its velocity is

@@ -24,7 +24,10 @@ CONTROL_QOS = qos_profile(qos.CONTROL)
 
 
 def stamp_s(stamp: Time) -> float:
-    return stamp.sec + stamp.nanosec * 1e-9
+    """Seconds of a stamp as the in-process loop computes them (integer ns × 1e-9): the same
+    float in every node and in :mod:`nao_walk.controller.closed_loop` (sec + nanosec × 1e-9
+    rounds differently)."""
+    return stamp_ns(stamp) * 1e-9
 
 
 def declare_section(node: Node, section: str, defaults: dict[str, Any]) -> dict[str, Any]:

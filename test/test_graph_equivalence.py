@@ -1,0 +1,85 @@
+"""The node graph computes the in-process loop's commands from the same sensors, bit for bit.
+
+The whole graph runs in lockstep (sim_bridge + the four controller nodes as processes, walking
+requested before the first cycle); a recorder keeps every /joint_states, /imu, /fsr and
+/joint_commands message. The recorded sensor cycles are then fed, in stamp order, to
+:class:`nao_walk.controller.closed_loop.WalkController` in this process, and each of its joint
+commands must equal the graph's command of that stamp exactly. This holds only if every node
+ran every cycle with the feedback of the previous cycle (one-way flow, nothing waits): the
+check of the data flow, of determinism and of the exact record layouts at once.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from sensor_msgs.msg import Imu, JointState
+
+from nao_walk.controller.closed_loop import WalkController
+from nao_walk.description.robot_model import JOINT_NAMES
+from nao_walk.estimation.support_foot import FSR_NAMES
+from nao_walk.interfaces.records import RecordCodec, TargetsRecord
+from nao_walk.nodes.record_convert import gait_state
+from walking_graph import QOS, WalkingGraph, ns
+
+WALK_S = 4.0
+
+
+@pytest.fixture
+def recorded(tmp_path):
+    g = WalkingGraph(tmp_path)
+    sensors: dict[int, dict] = {}
+    targets = RecordCodec(TargetsRecord)
+    states: dict[int, str] = {}
+
+    def keep(key, value):
+        return lambda m: sensors.setdefault(ns(m.header.stamp), {}).__setitem__(key, value(m))
+
+    n = g.node
+    n.create_subscription(JointState, '/joint_states', keep('q', lambda m: np.array(
+        [m.position[list(m.name).index(j)] for j in JOINT_NAMES])), QOS)
+    n.create_subscription(Imu, '/imu', keep('imu', lambda m: (
+        np.array([m.angular_velocity.x, m.angular_velocity.y, m.angular_velocity.z]),
+        np.array([m.linear_acceleration.x, m.linear_acceleration.y, m.linear_acceleration.z]))),
+        QOS)
+    n.create_subscription(JointState, '/fsr', keep('fsr', lambda m: np.array(
+        [m.effort[list(m.name).index(c)] for c in FSR_NAMES])), QOS)
+
+    def on_targets(m):
+        rec, stamp, _ = targets.from_msg(m)
+        states[stamp] = gait_state(rec).value
+
+    n.create_subscription(JointState, '/walk/targets', on_targets, QOS)
+    try:
+        # a loaded machine slows the lockstep down but never makes the bridge step unanswered
+        g.bring_up(90.0, 'lockstep_timeout_s:=5.0', before_bridge=lambda: g.call('/walk/start'))
+        assert g.spin_sim(WALK_S, timeout_s=600.0), g.tails()
+        yield g, sensors, states
+    finally:
+        g.close()
+
+
+def test_graph_commands_equal_the_in_process_commands(recorded):
+    g, sensors, states = recorded
+    commands = dict(g.commands)
+    # from the first cycle the estimator processed (discovery may cost the bridge's first
+    # cycles), the chain answered every cycle (lockstep, nothing skipped)
+    first = min(g.com_state)
+    stamps = sorted(s for s in sensors if s >= first and len(sensors[s]) == 3)
+    assert all(s in commands for s in stamps), [s for s in stamps if s not in commands][:5]
+    assert len(stamps) >= 0.95 * WALK_S / 0.01
+    assert all(b - a == 10_000_000 for a, b in zip(stamps, stamps[1:])), 'a cycle is missing'
+    assert 'walking' in [states.get(s) for s in stamps], sorted(set(states.values()))
+    ctl = WalkController()
+    ctl.walker.request_start()
+    mismatch = []
+    for s in stamps:
+        c = sensors[s]
+        gyro, accel = c['imu']
+        out = ctl.step(s * 1e-9, c['q'], gyro, accel, c['fsr'])
+        graph_q = np.asarray(commands[s])
+        if not np.array_equal(graph_q, out.q):
+            mismatch.append((s * 1e-9, float(np.max(np.abs(graph_q - out.q)))))
+    assert not mismatch, (f'{len(mismatch)} of {len(stamps)} cycles differ, first '
+                          f'(t [s], max |dq| [rad]): {mismatch[:5]}\n{g.tails(5)}')
+    for name in ('state_estimator', 'lipm_model'):      # nothing ran on stale feedback
+        assert 'runs with' not in g.log(name) and 'without the feedback' not in g.log(name)
