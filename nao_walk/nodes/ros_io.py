@@ -9,17 +9,19 @@ from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-# Control topics: reliable, shallow (the newest message is the one that matters; lockstep
-# answers must not be dropped).
-CONTROL_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                         reliability=ReliabilityPolicy.RELIABLE)
-# Scheduled requests (cmd_vel_stamped): sent ahead of their stamp, every one must arrive, and a
-# subscriber that matches late still gets those already sent.
-SCHEDULE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
-                          reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+from nao_walk.interfaces import qos
 
 
+def qos_profile(values: qos.QosValues) -> QoSProfile:
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=values.depth,
+                      reliability=ReliabilityPolicy.RELIABLE if values.reliable
+                      else ReliabilityPolicy.BEST_EFFORT,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL if values.transient_local
+                      else DurabilityPolicy.VOLATILE)
+
+
+CONTROL_QOS = qos_profile(qos.CONTROL)
+SCHEDULE_QOS = qos_profile(qos.SCHEDULE)
 
 
 def declare_section(node: Node, section: str, defaults: dict[str, Any]) -> dict[str, Any]:
@@ -44,7 +46,6 @@ def walk_config_parameters(node: Node, sections: tuple[str, ...]):
         values = cfg.get(section) or {}
         cfg[section] = {**values, **declare_section(node, section, values)}
     return WalkConfig.from_dict(cfg)
-
 
 
 def spin_node(factory: Callable[[], Node], args=None) -> int:
