@@ -4,19 +4,26 @@
 
 Rows: FK of all links/frames + CoM (nao_walk.kinematics.body); one leg IK; both legs with the shared
 HipYawPitch; arm IK; unreachable-target variants; and the walking-cycle set
-(FK+CoM + both legs) × 3 correction iterations, target ≤ 0.3 ms.
+(FK+CoM + both legs) × 3 correction iterations, target ≤ 0.3 ms; the whole-body IK of the
+kinematics node (WholeBodyIk) on reachable walking targets and on unreachable targets (CoM too
+high / too far, swing foot too far), whose work is bounded (last row: the worst call, with the
+machine's load average, which these figures depend on).
 """
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import os
 import time
 
 import numpy as np
 
 from nao_walk.kinematics.arm_ik import ArmIk
 from nao_walk.kinematics.body import Kinematics
+from nao_walk.description import transforms as tf
 from nao_walk.kinematics.leg_ik import LEG_JOINTS, LegIk
+from nao_walk.kinematics.walk_kinematics import standing_posture
+from nao_walk.kinematics.whole_body_ik import BodyTargets, WholeBodyIk
 from nao_walk.description.robot_model import RobotModel
 
 
@@ -97,6 +104,22 @@ def main(argv=None) -> None:
         t[2, 3] -= 0.1          # 10 cm below the reachable sole height
         leg_far.append((t, 'left'))
 
+    wbik = WholeBodyIk(kin)
+    stand = standing_posture()
+    wb_reach, wb_far = [], []
+    for _ in range(max(50, n // 20)):
+        side = ('left', 'right')[int(rng.integers(2))]
+        s = 1.0 if side == 'left' else -1.0
+        swing = tf.translation([rng.uniform(-0.05, 0.05), -s * 0.1, rng.uniform(0.0, 0.02)])
+        wb_reach.append((BodyTargets(side, (rng.uniform(-0.01, 0.03), -s * rng.uniform(0.0, 0.1),
+                                            0.26), swing), stand))
+        com_far = [(rng.uniform(-0.05, 0.05), -s * 0.05, rng.uniform(0.35, 1.0)),
+               (rng.uniform(0.12, 0.25), -s * 0.05, 0.26),
+               (rng.uniform(-0.01, 0.03), -s * 0.05, 0.26)][int(rng.integers(3))]
+        swing_far = swing if com_far[2] != 0.26 or com_far[0] > 0.1 else \
+            tf.translation([rng.uniform(0.2, 0.35), -s * 0.1, 0.0])
+        wb_far.append((BodyTargets(side, com_far, swing_far), stand))
+
     rows = [
         ('FK all links/frames + CoM', _stats(fk_com, [(q,) for q in postures])),
         ('leg IK, one leg (6 DoF)', _stats(legs.solve_leg, [(pl, 'left') for pl, _ in pairs])),
@@ -116,12 +139,21 @@ def main(argv=None) -> None:
         ("leg IK unreachable, 'global' (default)", _stats(legs.solve_leg, leg_far)),
         ("leg IK unreachable, 'local'", _stats(legs_local.solve_leg, leg_far)),
         ("leg IK unreachable, 'clamp'", _stats(legs_clamp.solve_leg, leg_far)),
+        ('whole-body IK (kinematics node), reachable', _stats(wbik.solve, wb_reach)),
+        ('whole-body IK, unreachable (bounded)', _stats(wbik.solve, wb_far)),
     ]
     width = max(len(r[0]) for r in rows)
     print(f'{"per call":<{width}}  {"median [us]":>12}  {"p99 [us]":>10}  {"calls":>6}')
     for name, (med, p99, count) in rows:
         print(f'{name:<{width}}  {med:12.1f}  {p99:10.1f}  {count:6d}')
     cyc = dict((r[0], r[1]) for r in rows)['walking cycle: (FK+CoM + both legs) x 3']
+    worst = 0.0
+    for args_ in wb_far:
+        t0 = time.perf_counter_ns()
+        wbik.solve(*args_)
+        worst = max(worst, (time.perf_counter_ns() - t0) / 1e3)
+    print(f'whole-body IK, worst unreachable call of {len(wb_far)}: {worst:.0f} us '
+          f'(DCM cycle 10000 us) [load average {os.getloadavg()[0]:.1f}]')
     verdict = 'OK' if cyc[0] <= 300.0 else 'OVER'
     print(f'walking-cycle target 300 us: median {cyc[0]:.1f} us, p99 {cyc[1]:.1f} us -> {verdict}')
     # what the thesis' simplification (ElbowOffsetY ignored) would cost on the V3.3 arm

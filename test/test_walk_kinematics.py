@@ -39,3 +39,17 @@ def test_solution_seeds_the_next_cycle(core):
     assert core.last.iterations == 1       # already converged from the previous solution
     assert core.last.com_error_m < 1e-4
     assert np.isfinite(again).all()
+
+
+def test_unreachable_episodes_give_one_line_at_start_and_end():
+    from nao_walk.kinematics.walk_kinematics import UnreachableEpisodes
+    ep = UnreachableEpisodes()
+    lines = [ep.update(r, e, 0.01 * k) for k, (r, e) in enumerate(
+        [(True, 1e-4), (False, 0.2), (False, 0.5), (False, 0.3), (True, 1e-4), (True, 1e-4),
+         (False, 0.1), (True, 1e-4)])]
+    said = [(k, ln) for k, ln in enumerate(lines) if ln is not None]
+    assert [k for k, _ in said] == [1, 4, 6, 7]
+    assert 'episode 1' in said[0][1] and '200.0 mm' in said[0][1]
+    assert 'after 3 unreachable cycles' in said[1][1] and 'worst CoM error 500.0 mm' in said[1][1]
+    assert 'episode 2' in said[2][1]
+    assert ep.count == 2 and not ep.active

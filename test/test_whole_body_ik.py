@@ -79,3 +79,57 @@ def test_bad_targets_raise(wbik, bad):
     base.update(bad)
     with pytest.raises(WholeBodyIkError):
         wbik.solve(BodyTargets(**base), standing_posture())
+
+
+UNREACHABLE = [
+    # (support, CoM target [m], swing sole position [m]): achieved CoM error measured from FK
+    ('left', (0.0, -0.05, 1.0), (0.0, -0.1, 0.0)),       # CoM 1 m high: legs 0.2 m long
+    ('right', (0.0, 0.05, 0.40), (0.0, 0.1, 0.0)),       # above the stretched legs
+    ('left', (0.20, -0.05, 0.26), (0.0, -0.1, 0.0)),     # 0.2 m ahead of the support foot
+]
+
+
+@pytest.mark.parametrize('support,com,swing', UNREACHABLE)
+def test_unreachable_target_reports_the_achieved_error(wbik, support, com, swing):
+    res = wbik.solve(BodyTargets(support, com, tf.translation(swing)), standing_posture())
+    assert not res.reachable
+    # achieved CoM in the support sole where FK puts it, computed here independently
+    t_sup = _sole(wbik, res.q, 'l_sole' if support == 'left' else 'r_sole')
+    _, c_t = wbik.kin.com(res.q)
+    achieved = np.linalg.norm(tf.apply(tf.inverse(t_sup), c_t) - np.array(com))
+    assert res.com_error_m == pytest.approx(achieved, abs=1e-12)
+    assert res.com_error_m > 0.1                     # a real miss, not the residual
+    assert res.com_error_m > 5 * res.residual_m     # the residual alone would hide it
+
+
+def test_target_1_m_high_misses_by_0p73_m(wbik):
+    res = wbik.solve(BodyTargets('left', (0.0, -0.05, 1.0), tf.translation([0.0, -0.1, 0.0])),
+                     standing_posture())
+    assert res.com_error_m == pytest.approx(0.729, abs=0.005)
+    assert res.residual_m < 1e-3                     # what the old report said: "met"
+
+
+def test_reachable_error_equals_the_residual(wbik):
+    res = wbik.solve(BodyTargets('left', (0.01, -0.05, 0.26), tf.translation([0, -0.1, 0])),
+                     standing_posture())
+    assert res.reachable
+    assert res.com_error_m == pytest.approx(res.residual_m, abs=1e-6)
+
+
+@pytest.mark.parametrize('support,com,swing', UNREACHABLE)
+def test_unreachable_solve_work_is_bounded(monkeypatch, support, com, swing):
+    """Every LM step evaluates one residual: count them (no timing in tests)."""
+    from nao_walk.kinematics import leg_nearest
+    calls = []
+    original = leg_nearest.residual
+
+    def counted(*args, **kw):
+        calls.append(1)
+        return original(*args, **kw)
+
+    monkeypatch.setattr(leg_nearest, 'residual', counted)
+    ik = WholeBodyIk(iterations=3)
+    ik.solve(BodyTargets(support, com, tf.translation(swing)), standing_posture())
+    # LM only in the last iteration, both legs, 1 start x 8 steps (+1 evaluation at the start)
+    bound = 2 * ik.leg_ik.refined_seeds * (ik.leg_ik.refine_iterations + 1)
+    assert 0 < len(calls) <= bound == 18

@@ -36,10 +36,11 @@ import numpy as np
 from nao_walk.kinematics.leg_closed_form import hip_orth, solve5, solve5_all, solve6
 from nao_walk.kinematics.leg_geometry import (LEG_JOINTS, SIDES, SOLE_FRAMES, LegGeometry, LegIkError,
                                    Rot9, Vec3, check_side, clamp, is_rotation, violation)
-from nao_walk.kinematics.leg_nearest import MAX_REFINED_SEEDS, closest, cost, pose_errors
+from nao_walk.kinematics.leg_nearest import (MAX_REFINED_SEEDS, REFINE_ITERATIONS, closest, cost,
+                                            pose_errors)
 
 __all__ = ['SIDES', 'LEG_JOINTS', 'SOLE_FRAMES', 'POSITION_TOL_M', 'ROTATION_TOL_RAD',
-           'DEFAULT_ROTATION_WEIGHT_M', 'MAX_REFINED_SEEDS', 'UNREACHABLE_MODES', 'LegIkError',
+           'DEFAULT_ROTATION_WEIGHT_M', 'MAX_REFINED_SEEDS', 'REFINE_ITERATIONS', 'UNREACHABLE_MODES', 'LegIkError',
            'LegGeometry', 'LegIkResult', 'LegPairIkResult', 'LegIk']
 
 POSITION_TOL_M = 1e-7
@@ -132,11 +133,15 @@ class LegIk:
 
     def __init__(self, model: Optional[object] = None,
                  rotation_weight_m: float = DEFAULT_ROTATION_WEIGHT_M,
-                 unreachable: str = 'global'):
+                 unreachable: str = 'global', refined_seeds: int = MAX_REFINED_SEEDS,
+                 refine_iterations: int = REFINE_ITERATIONS):
         """``unreachable``: how targets that cannot be matched are handled —
         'global' (default): LM from the analytic branches and the best points of a 4⁶ grid
-        (closest pose; ~10 ms); 'local': LM from the analytic branches only (~1–3 ms, may stop in a
+        (closest pose; ~10 ms); 'local': LM from the analytic branches only (may stop in a
         local minimum); 'clamp': clamped analytic solution only (µs, not the closest).
+        ``refined_seeds`` × ``refine_iterations`` bounds the LM work of one unreachable leg solve
+        (residual/Jacobian evaluations, ~20–40 µs each): 'local' with a small budget is a fixed bound
+        for a control cycle (whole-body IK: 1 × 8).
         ``rotation_weight_m`` ρ [m/rad] of the cost (module docstring)."""
         if model is None:
             from nao_walk.description.robot_model import RobotModel
@@ -148,6 +153,10 @@ class LegIk:
         self.geometry = {s: LegGeometry.from_model(model, s) for s in SIDES}
         self.rotation_weight_m = float(rotation_weight_m)
         self.unreachable = unreachable
+        if int(refined_seeds) < 1 or int(refine_iterations) < 1:
+            raise LegIkError('refined_seeds and refine_iterations must be >= 1')
+        self.refined_seeds = int(refined_seeds)
+        self.refine_iterations = int(refine_iterations)
 
     # ----------------------------------------------------------------- public API
     def forward(self, angles, side: str) -> np.ndarray:
@@ -221,7 +230,9 @@ class LegIk:
         ok = errs[0] <= POSITION_TOL_M and (errs[2] if fixed_hyp else errs[1]) <= ROTATION_TOL_RAD
         if not ok and self.unreachable != 'clamp':
             c, q, errs = closest(g, rot_t, pos_t, cands, (c, q, errs), rho, fixed_hyp,
-                                 global_seeds=self.unreachable == 'global')
+                                 global_seeds=self.unreachable == 'global',
+                                 max_seeds=self.refined_seeds,
+                                 iterations=self.refine_iterations)
             ok = (errs[0] <= POSITION_TOL_M
                   and (errs[2] if fixed_hyp else errs[1]) <= ROTATION_TOL_RAD)
         return LegIkResult(angles=np.array(q), reachable=bool(ok), position_error_m=errs[0],

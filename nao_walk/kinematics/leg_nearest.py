@@ -23,6 +23,7 @@ import numpy as np
 from nao_walk.kinematics.leg_geometry import LegGeometry, Rot9, Vec3, clamp, mul, rotation_angle
 
 MAX_REFINED_SEEDS = 4
+REFINE_ITERATIONS = 60
 
 PoseErrors = tuple[float, float, float]
 """(position error [m], rotation error [rad], sole-normal error [rad])."""
@@ -115,7 +116,7 @@ def residual(g: LegGeometry, q: Sequence[float], rot_t: Rot9, pos_t: Vec3, rho: 
 
 
 def refine(g: LegGeometry, seed: Sequence[float], rot_t: Rot9, pos_t: Vec3, rho: float,
-           fixed_hyp: bool, iterations: int = 60) -> list[float]:
+           fixed_hyp: bool, iterations: int = REFINE_ITERATIONS) -> list[float]:
     """Box-constrained Levenberg–Marquardt on the leg angles [rad] from ``seed`` (clamped to the
     limits; HipYawPitch frozen if ``fixed_hyp``); the cost never increases."""
     lo, hi = np.array(g.lower), np.array(g.upper)
@@ -154,10 +155,13 @@ def refine(g: LegGeometry, seed: Sequence[float], rot_t: Rot9, pos_t: Vec3, rho:
 
 def closest(g: LegGeometry, rot_t: Rot9, pos_t: Vec3, seeds: Sequence[Sequence[float]],
             start: tuple[float, list[float], PoseErrors], rho: float, fixed_hyp: bool,
-            global_seeds: bool) -> tuple[float, list[float], PoseErrors]:
+            global_seeds: bool, max_seeds: int = MAX_REFINED_SEEDS,
+            iterations: int = REFINE_ITERATIONS) -> tuple[float, list[float], PoseErrors]:
     """(cost [m²], angles [rad], errors) of the best configuration found: ``start`` (cost,
-    angles, errors — the best clamped seed) or an LM result from the best
-    :data:`MAX_REFINED_SEEDS` of ``seeds`` (plus :func:`grid_seeds` if ``global_seeds``)."""
+    angles, errors — the best clamped seed) or an LM result (at most ``iterations`` steps each)
+    from the best ``max_seeds`` of ``seeds`` (plus :func:`grid_seeds` if ``global_seeds``).
+
+    Work is bounded: at most ``max_seeds · iterations`` residual/Jacobian evaluations."""
     lower, upper = g.lower, g.upper
     best_cost, q, errs = start
     seeds = list(seeds)
@@ -167,8 +171,8 @@ def closest(g: LegGeometry, rot_t: Rot9, pos_t: Vec3, seeds: Sequence[Sequence[f
                                rot_t, pos_t), rho, fixed_hyp)
               for sd in seeds]
     order = sorted(range(len(seeds)), key=scores.__getitem__)
-    for seed in [seeds[i] for i in order[:MAX_REFINED_SEEDS]]:
-        qn = refine(g, seed, rot_t, pos_t, rho, fixed_hyp)
+    for seed in [seeds[i] for i in order[:max_seeds]]:
+        qn = refine(g, seed, rot_t, pos_t, rho, fixed_hyp, iterations)
         errs_n = pose_errors(g, qn, rot_t, pos_t)
         cost_n = cost(errs_n, rho, fixed_hyp)
         if cost_n < best_cost:

@@ -8,6 +8,9 @@ CoM, the adaptive update sees the robot fall forward faster and lengthens the st
 IK the CoM iteration would cancel the lean). Positive lean = torso forward = HipPitch more
 negative. The next cycle's iteration starts from the previous IK result, not from the leaned
 angles nor the measurement.
+
+:class:`UnreachableEpisodes` turns the per-cycle reachability into one log line per episode (a
+run of consecutive unreachable cycles): a warning when it starts, a summary when it ends.
 """
 from __future__ import annotations
 
@@ -62,3 +65,36 @@ class WalkKinematics:
         self.last = self.ik.solve(targets, self.q_ik)
         self.q_ik = self.last.q
         return apply_torso_lean(self.last.q, lean_rad)
+
+
+class UnreachableEpisodes:
+    """Episodes of unreachable IK targets for logging (one line when an episode starts, one when
+    it ends, nothing in between, so a 100 Hz node does not flood its log).
+
+    update(reachable, com_error_m, t_s) -> the line to log, or None.
+    """
+
+    def __init__(self) -> None:
+        self.count = 0                      # episodes started so far
+        self.active = False
+        self._start_s = 0.0
+        self._cycles = 0
+        self._worst_m = 0.0
+
+    def update(self, reachable: bool, com_error_m: float, t_s: float) -> str | None:
+        """Note one cycle at time ``t_s`` [s] with the achieved CoM error [m]."""
+        if not reachable:
+            self._cycles += 1
+            self._worst_m = max(self._worst_m, float(com_error_m))
+            if self.active:
+                return None
+            self.active, self.count, self._start_s = True, self.count + 1, float(t_s)
+            return (f'IK target unreachable at t={t_s:.3f} s (episode {self.count}): '
+                    f'achieved CoM error {com_error_m * 1e3:.1f} mm; nearest posture commanded')
+        if not self.active:
+            return None
+        line = (f'IK target reachable again at t={t_s:.3f} s after {self._cycles} unreachable '
+                f'cycles since t={self._start_s:.3f} s (worst CoM error '
+                f'{self._worst_m * 1e3:.1f} mm)')
+        self.active, self._cycles, self._worst_m = False, 0, 0.0
+        return line

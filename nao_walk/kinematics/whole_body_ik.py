@@ -11,7 +11,22 @@ iterations)::
     p_torso ← c* − R_sup_torso · c_T(q)          (torso origin in the support-sole frame)
     T_torso_sup = (R_sup_torso, p_torso)⁻¹,  T_torso_swing = T_torso_sup · T_sup_swing
     q ← leg IK(T_torso_sup, T_torso_swing; support leg first, shared HipYawPitch)
-    e ← |R_sup_torso · c_T(q) + p_torso − c*|
+    r ← |R_sup_torso · c_T(q) + p_torso − c*|      (fixed-point residual: stop when r < tol)
+
+The reported error is the **achieved** one, from the solved angles alone: with the support sole
+where FK puts it (T_torso_sole(q)), the CoM in that frame is T_torso_sole(q)⁻¹ · c_T(q) and
+
+    e = |T_torso_sole(q)⁻¹ · c_T(q) − c*|   [m]
+
+For reachable targets e = r (up to the leg IK tolerance); for unreachable ones the legs cannot
+put the sole where the iteration asks, r can still be ≈ 0 while e is the real miss (up to 0.7 m
+for a CoM target 1 m high), and ``reachable`` is False.
+
+Bounded time: each iteration is one analytic two-leg solve; a leg target outside the workspace
+adds at most ``refined_seeds · refine_iterations`` Levenberg–Marquardt steps per leg
+(:class:`~nao_walk.kinematics.leg_ik.LegIk`, 'local' mode), so one call costs at most
+``iterations · 2 · refined_seeds · refine_iterations`` LM steps plus ``iterations + 1`` FK/CoM
+evaluations, independent of the target (bench/kinematics.py measures the worst case).
 
 The iteration starts from the previous *commanded* angles, not the measured ones: the computed
 CoM is then independent of sensor noise, which the thesis found essential for stability.
@@ -30,6 +45,8 @@ from nao_walk.description.robot_model import JOINT_NAMES
 
 Array = NDArray[np.float64]
 SUPPORT_SIDES = ('left', 'right')
+REFINED_SEEDS = 1          # LM starts per unreachable leg solve
+REFINE_ITERATIONS = 8      # LM steps per start
 
 
 class WholeBodyIkError(ValueError):
@@ -56,12 +73,17 @@ class BodyTargets:
 
 @dataclass(frozen=True)
 class WholeBodyResult:
-    """Joint angles (26, JOINT_NAMES order) and how well the CoM target was met."""
+    """Joint angles (26, JOINT_NAMES order) and how well the CoM target was met.
+
+    com_error_m: achieved CoM error [m] (module docstring, e); residual_m: the fixed-point
+    residual r [m] that ends the iteration; reachable: both legs met their targets.
+    """
 
     q: Array
     com_error_m: float
     iterations: int
     reachable: bool
+    residual_m: float
 
 
 class WholeBodyIk:
@@ -70,19 +92,27 @@ class WholeBodyIk:
     Args:
         kinematics: FK/CoM of the URDF (default: the package URDF).
         iterations: maximum fixed-point iterations per call (thesis: 3).
-        tolerance_m: stop early when the CoM error is below this [m].
+        tolerance_m: stop early when the fixed-point residual is below this [m].
+        refined_seeds, refine_iterations: LM budget per unreachable leg solve (module docstring).
     """
 
     def __init__(self, kinematics: Kinematics | None = None, iterations: int = 3,
-                 tolerance_m: float = 1e-4) -> None:
+                 tolerance_m: float = 1e-4, refined_seeds: int = REFINED_SEEDS,
+                 refine_iterations: int = REFINE_ITERATIONS) -> None:
         self.kin = kinematics if kinematics is not None else Kinematics()
-        # 'local': a bounded-time nearest solution for unreachable targets (the default
-        # global multi-start search can take 10-30 ms, more than a DCM cycle)
-        self.leg_ik = LegIk(self.kin.model, unreachable='local')
+        # 'local' with a small fixed LM budget: the global multi-start search (and 'local' with
+        # the leg IK's default 4 x 60 steps) takes 10-30 ms on an unreachable target, more than
+        # a DCM cycle; near the workspace border the previous cycle's answer is close anyway
+        self.leg_ik = LegIk(self.kin.model, unreachable='local', refined_seeds=refined_seeds,
+                            refine_iterations=refine_iterations)
+        # iterations before the last only need the CoM of a nearby posture: clamped analytic
+        # legs (µs) there, the LM search once, in the last iteration
+        self._leg_ik_clamped = LegIk(self.kin.model, unreachable='clamp')
         self.iterations = max(1, int(iterations))
         self.tolerance_m = float(tolerance_m)
         self._index = {n: i for i, n in enumerate(JOINT_NAMES)}
         self._leg_idx = {s: [self._index[n] for n in LEG_JOINTS[s]] for s in SUPPORT_SIDES}
+        self._sole_idx = {s: self.kin.index[f'{s[0]}_sole'] for s in SUPPORT_SIDES}
 
     def check(self, targets: BodyTargets) -> None:
         """Raise :class:`WholeBodyIkError` for malformed targets."""
@@ -101,14 +131,11 @@ class WholeBodyIk:
             if not np.isfinite(value):
                 raise WholeBodyIkError(f'arm angle {name} must be finite')
 
-    def com_in_support(self, q: ArrayLike, support: str, torso_rpy_rad: ArrayLike) -> Array:
-        """CoM [m] in the support-sole frame for angles ``q``, measured the way the solver sees
-        it: FK gives the sole in the torso frame; the torso orientation is imposed."""
-        q = np.asarray(q, dtype=float)
-        frames = self.kin.forward_array(q)
-        _, com_t = self.kin.com(q, frames=frames)
-        sole = frames[self.kin.index['l_sole' if support == 'left' else 'r_sole']]
-        return tf.apply(tf.inverse(sole), com_t)
+    def achieved_com(self, frames: Array, com_t: Array, support: str) -> Array:
+        """CoM [m] in the support-sole frame where the angles put it: ``frames`` from
+        :meth:`Kinematics.forward_array`, ``com_t`` the CoM in the torso frame."""
+        sole = frames[self._sole_idx[support]]
+        return sole[:3, :3].T @ (com_t - sole[:3, 3])
 
     def solve(self, targets: BodyTargets, q_seed: ArrayLike) -> WholeBodyResult:
         """Joint angles realising ``targets``; ``q_seed`` (26) gives arms/head and the first
@@ -121,23 +148,28 @@ class WholeBodyIk:
         rot = tf.rpy_matrix(targets.torso_rpy_rad)
         com_target = np.asarray(targets.com_m, dtype=float)
         swing = np.asarray(targets.swing_sole, dtype=float)
-        error = np.inf
+        residual = np.inf
         reachable = True
         used = 0
-        _, com_t = self.kin.com(q)
+        frames = self.kin.forward_array(q)
+        _, com_t = self.kin.com(q, frames=frames)
         for used in range(1, self.iterations + 1):
             t_sup_torso = tf.from_rotation_translation(rot, com_target - rot @ com_t)
             t_torso_sup = tf.inverse(t_sup_torso)
             t_torso_swing = t_torso_sup @ swing
+            leg_ik = self.leg_ik if used == self.iterations else self._leg_ik_clamped
             if support == 'left':
-                pair = self.leg_ik.solve_legs(t_torso_sup, t_torso_swing, support='left')
+                pair = leg_ik.solve_legs(t_torso_sup, t_torso_swing, support='left')
             else:
-                pair = self.leg_ik.solve_legs(t_torso_swing, t_torso_sup, support='right')
+                pair = leg_ik.solve_legs(t_torso_swing, t_torso_sup, support='right')
             q[self._leg_idx['left']] = pair.left.angles
             q[self._leg_idx['right']] = pair.right.angles
             reachable = pair.reachable
-            _, com_t = self.kin.com(q)
-            error = float(np.linalg.norm(rot @ com_t + t_sup_torso[:3, 3] - com_target))
-            if error < self.tolerance_m:
+            frames = self.kin.forward_array(q)
+            _, com_t = self.kin.com(q, frames=frames)
+            residual = float(np.linalg.norm(rot @ com_t + t_sup_torso[:3, 3] - com_target))
+            if residual < self.tolerance_m and reachable:
                 break
-        return WholeBodyResult(q=q, com_error_m=error, iterations=used, reachable=reachable)
+        error = float(np.linalg.norm(self.achieved_com(frames, com_t, support) - com_target))
+        return WholeBodyResult(q=q, com_error_m=error, iterations=used, reachable=reachable,
+                               residual_m=residual)

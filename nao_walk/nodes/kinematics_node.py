@@ -11,7 +11,14 @@ publishes:
   ``header.frame_id`` '' (= DCM ClearAfter);
 - /joint_stiffness (JointTrajectory, positions = stiffness 0..1) when the requested stiffness
   changes;
-- /walk/ik_com_error (std_msgs/Float64): remaining CoM error of the iteration [m].
+- /walk/ik_com_error (std_msgs/Float64): achieved CoM error of the IK [m] (CoM of the solved
+  angles in the support-sole frame where FK puts it, minus the target; not the iteration's
+  residual, which is ≈ 0 even when the legs cannot reach);
+- /walk/ik_reachable (std_msgs/Bool): both legs met their sole targets (False = the nearest
+  posture within a bounded search was commanded); one per /walk/targets, after ik_com_error.
+
+An unreachable episode (consecutive unreachable cycles) is logged once as a warning when it
+starts and once (info) when it ends, with its worst CoM error.
 
 Malformed targets or an IK failure never crash the node: the previous command is repeated with
 the new stamp (the bridge keeps holding the posture) and the reason is logged.
@@ -20,13 +27,13 @@ from __future__ import annotations
 
 from builtin_interfaces.msg import Duration
 from rclpy.node import Node
-from std_msgs.msg import Float64
+from std_msgs.msg import Bool, Float64
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint, MultiDOFJointTrajectory
 
 from nao_walk.description.robot_model import JOINT_NAMES
 from nao_walk.nodes.ros_io import CONTROL_QOS, spin_node, walk_config_parameters
 from nao_walk.nodes.targets_msg import TargetsMessageError, decode
-from nao_walk.kinematics.walk_kinematics import WalkKinematics
+from nao_walk.kinematics.walk_kinematics import UnreachableEpisodes, WalkKinematics
 from nao_walk.kinematics.whole_body_ik import WholeBodyIkError
 
 
@@ -41,6 +48,8 @@ class KinematicsNode(Node):
         self.pub_cmd = self.create_publisher(JointTrajectory, '/joint_commands', CONTROL_QOS)
         self.pub_stiff = self.create_publisher(JointTrajectory, '/joint_stiffness', CONTROL_QOS)
         self.pub_err = self.create_publisher(Float64, '/walk/ik_com_error', CONTROL_QOS)
+        self.pub_reachable = self.create_publisher(Bool, '/walk/ik_reachable', CONTROL_QOS)
+        self.episodes = UnreachableEpisodes()
         self.create_subscription(MultiDOFJointTrajectory, '/walk/targets', self._on_targets,
                                  CONTROL_QOS)
 
@@ -57,7 +66,16 @@ class KinematicsNode(Node):
                                       throttle_duration_sec=2.0)
         self._send(msg.header.stamp, self.q_last)      # first: the bridge waits for it
         if stiffness is not None:
-            self.pub_err.publish(Float64(data=float(self.core.last.com_error_m)))
+            result = self.core.last
+            self.pub_err.publish(Float64(data=float(result.com_error_m)))
+            self.pub_reachable.publish(Bool(data=bool(result.reachable)))
+            stamp = msg.header.stamp
+            line = self.episodes.update(result.reachable, result.com_error_m,
+                                        stamp.sec + 1e-9 * stamp.nanosec)
+            if line is not None and result.reachable:
+                self.get_logger().info(line)
+            elif line is not None:
+                self.get_logger().warning(line)
         if stiffness is not None and stiffness != self.stiffness:
             self.stiffness = stiffness
             self._send(msg.header.stamp, [stiffness] * len(JOINT_NAMES), self.pub_stiff)
