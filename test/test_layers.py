@@ -8,7 +8,8 @@ Layers (lower may not import higher; README "Layout"):
   packages below ``nao_walk`` that are not nodes/scenario/tools -- never rclpy;
 - ``nao_walk.nodes`` (rclpy) on top of core and leaves;
 - ``nao_sim_bridge`` uses the leaves only; ``nao_logger`` the leaves and kinematics (FK for /tf);
-- ``nao_walk.scenario`` and ``nao_walk.tools`` may use everything.
+- ``nao_walk.scenario``, ``nao_walk.tools`` and ``nao_walk.tuning`` (runs the simulator in process) may
+  use everything.
 """
 from __future__ import annotations
 
@@ -22,7 +23,7 @@ import pytest
 REPO = Path(__file__).resolve().parents[1]
 TOP = ('nao_walk', 'nao_sim_bridge', 'nao_logger')
 LEAVES = {'nao_walk.description', 'nao_walk.interfaces'}
-TOP_LAYER = {'nao_walk.scenario', 'nao_walk.tools'}
+TOP_LAYER = {'nao_walk.scenario', 'nao_walk.tools', 'nao_walk.tuning'}
 NODES = 'nao_walk.nodes'
 # Allowed imports between core packages (beyond the leaves); a package may import itself.
 CORE_DEPS = {

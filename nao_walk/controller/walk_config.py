@@ -9,12 +9,16 @@ keys (a typo must not silently keep a default).
 from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
+from pathlib import Path
+
+import yaml
 
 from nao_walk.estimation.com_filter import ComFilterParams
 from nao_walk.gait.engine import GaitParams
 from nao_walk.lipm.phase import LipmParams
 from nao_walk.lipm.pendulum_model import PendulumModelParams
 from nao_walk.description.params import ParamsError, build_params, config_defaults
+from nao_walk.description.resources import config_path
 from nao_walk.estimation.fall_detector import FallParams
 from nao_walk.gait.speed_controller import SpeedParams
 from nao_walk.estimation.support_foot import SupportParams
@@ -93,3 +97,17 @@ class WalkConfig:
             if not isinstance(values, dict):
                 raise WalkConfigError(f'override of section {section!r} must be a mapping')
         return cls.from_dict(dict(overrides or {}))
+
+
+def read_overrides(name_or_path: str | Path) -> dict[str, dict]:
+    """A partial ``config/walk.yaml`` (``{section: {key: value}}``, e.g. ``config/tuned/*.yaml``
+    from the tuner) as overrides for :meth:`WalkConfig.load`: a file path, or a name under
+    ``config/`` (``'tuned/walk'``). Unknown sections or keys raise :class:`WalkConfigError`."""
+    path = Path(name_or_path)
+    if not path.is_file():
+        path = config_path(str(name_or_path))
+    data = yaml.safe_load(path.read_text(encoding='utf-8')) or {}
+    if not isinstance(data, dict) or not all(isinstance(v, dict) for v in data.values()):
+        raise WalkConfigError(f'{path}: expected sections of key: value mappings')
+    WalkConfig.load(data)
+    return data

@@ -39,10 +39,19 @@ def declare_section(node: Node, section: str, defaults: dict[str, Any]) -> dict[
 def walk_config_parameters(node: Node, sections: tuple[str, ...]):
     """Declare every key of the given ``config/walk.yaml`` sections as a ROS parameter
     ``<section>.<key>`` (default = the YAML value) and build the :class:`WalkConfig` from the
-    parameter values (so ``--ros-args -p swing.step_height_m:=0.03`` works)."""
+    parameter values (so ``--ros-args -p swing.step_height_m:=0.03`` works). The parameter
+    ``config_overlay`` (a path or a name under config/, e.g. ``tuned/walk``) applies a partial
+    walk.yaml first (:func:`~nao_walk.controller.walk_config.read_overrides`)."""
     from nao_walk.description.resources import load_config
-    from nao_walk.controller.walk_config import WalkConfig
+    from nao_walk.controller.walk_config import WalkConfig, read_overrides
     cfg = load_config('walk')
+    # an overlay (a partial walk.yaml such as the tuner's config/tuned/*.yaml) replaces the
+    # shipped values before they become the parameters' defaults
+    if not node.has_parameter('config_overlay'):
+        node.declare_parameter('config_overlay', '')
+    overlay = str(node.get_parameter('config_overlay').value or '')
+    for section, values in (read_overrides(overlay) if overlay else {}).items():
+        cfg[section] = {**(cfg.get(section) or {}), **values}
     for section in sections:
         values = cfg.get(section) or {}
         cfg[section] = {**values, **declare_section(node, section, values)}
