@@ -171,6 +171,9 @@ class LegIk:
         """Six leg angles placing the sole of ``side`` at ``pose`` (4×4 in base_link)."""
         g = self.geometry[check_side(side)]
         rot, pos = _target(pose)
+        return self._solve6(g, rot, pos)
+
+    def _solve6(self, g: LegGeometry, rot: Rot9, pos: Vec3) -> LegIkResult:
         rot_o, q = hip_orth(g, rot, pos)
         cands = [solve6(g, rot_o, q, 1.0, 1.0)]
         if violation(cands[0], g.lower, g.upper) > 0.0:
@@ -187,8 +190,12 @@ class LegIk:
     def solve_leg_with_fixed_hyp(self, pose, side: str, hyp: float) -> LegIkResult:
         """Five leg angles (HipYawPitch = ``hyp`` [rad], clamped to its limits) for ``pose``."""
         g = self.geometry[check_side(side)]
-        hyp = clamp(_check_angle(hyp, 'hyp'), g.lower[0], g.upper[0])
+        hyp = _check_angle(hyp, 'hyp')
         rot, pos = _target(pose)
+        return self._solve5(g, rot, pos, hyp)
+
+    def _solve5(self, g: LegGeometry, rot: Rot9, pos: Vec3, hyp: float) -> LegIkResult:
+        hyp = clamp(hyp, g.lower[0], g.upper[0])
         rot_o, q = hip_orth(g, rot, pos)
         cands = [solve5(g, rot_o, q, hyp, 1.0, 1.0, 1.0)]
         if violation(cands[0], g.lower, g.upper) > 0.0:
@@ -205,12 +212,20 @@ class LegIk:
         rotation).
         """
         support = check_side(support)
-        poses = {'left': pose_left, 'right': pose_right}
-        other = 'right' if support == 'left' else 'left'
-        first = self.solve_leg(poses[support], support)
-        second = self.solve_leg_with_fixed_hyp(poses[other], other, float(first.angles[0]))
-        res = {support: first, other: second}
-        return LegPairIkResult(left=res['left'], right=res['right'], support=support)
+        return self.solve_legs_checked(_target(pose_left), _target(pose_right), support)
+
+    def solve_legs_checked(self, target_left: tuple[Rot9, Vec3], target_right: tuple[Rot9, Vec3],
+                           support: str) -> LegPairIkResult:
+        """:meth:`solve_legs` for targets already validated: (R as a 9-tuple of an orthonormal
+        matrix, p [m]) of finite floats per sole, ``support`` 'left' or 'right' (the whole-body
+        IK checks its inputs once per call and skips the per-leg checks here)."""
+        if support == 'left':
+            first = self._solve6(self.geometry['left'], *target_left)
+            second = self._solve5(self.geometry['right'], *target_right, float(first.angles[0]))
+            return LegPairIkResult(left=first, right=second, support=support)
+        first = self._solve6(self.geometry['right'], *target_right)
+        second = self._solve5(self.geometry['left'], *target_left, float(first.angles[0]))
+        return LegPairIkResult(left=second, right=first, support=support)
 
     # ----------------------------------------------------------------- selection
     def _finish(self, g: LegGeometry, rot_t: Rot9, pos_t: Vec3, cands: list[list[float]],

@@ -33,6 +33,7 @@ CoM is then independent of sensor noise, which the thesis found essential for st
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -40,6 +41,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from nao_walk.description import transforms as tf
 from nao_walk.kinematics.body import Kinematics
+from nao_walk.kinematics.leg_geometry import is_rotation
 from nao_walk.kinematics.leg_ik import LEG_JOINTS, LegIk
 from nao_walk.description.robot_model import JOINT_NAMES
 
@@ -47,6 +49,13 @@ Array = NDArray[np.float64]
 SUPPORT_SIDES = ('left', 'right')
 REFINED_SEEDS = 1          # LM starts per unreachable leg solve
 REFINE_ITERATIONS = 8      # LM steps per start
+
+
+def _leg_target(pose: Array) -> tuple[tuple[float, ...], tuple[float, float, float]]:
+    """(R as a row-major 9-tuple, p [m]) of a 4×4 pose, the leg IK's target form."""
+    r0, r1, r2, _ = pose.tolist()
+    return ((r0[0], r0[1], r0[2], r1[0], r1[1], r1[2], r2[0], r2[1], r2[2]),
+            (r0[3], r1[3], r2[3]))
 
 
 class WholeBodyIkError(ValueError):
@@ -111,7 +120,8 @@ class WholeBodyIk:
         self.iterations = max(1, int(iterations))
         self.tolerance_m = float(tolerance_m)
         self._index = {n: i for i, n in enumerate(JOINT_NAMES)}
-        self._leg_idx = {s: [self._index[n] for n in LEG_JOINTS[s]] for s in SUPPORT_SIDES}
+        self._leg_idx = {s: np.array([self._index[n] for n in LEG_JOINTS[s]])
+                         for s in SUPPORT_SIDES}
         self._sole_idx = {s: self.kin.index[f'{s[0]}_sole'] for s in SUPPORT_SIDES}
 
     def check(self, targets: BodyTargets) -> None:
@@ -125,10 +135,13 @@ class WholeBodyIk:
             raise WholeBodyIkError('com_m (3,), swing_sole (4, 4), torso_rpy_rad (3,) expected')
         if not (np.isfinite(com).all() and np.isfinite(swing).all() and np.isfinite(rpy).all()):
             raise WholeBodyIkError('targets must be finite')
+        if not is_rotation(tuple(swing[:3, :3].ravel().tolist())):
+            raise WholeBodyIkError('swing_sole rotation is not orthonormal')
+        index = self._index
         for name, value in targets.arm_angles.items():
-            if name not in self._index:
+            if name not in index:
                 raise WholeBodyIkError(f'unknown joint {name!r} in arm_angles')
-            if not np.isfinite(value):
+            if not math.isfinite(value):
                 raise WholeBodyIkError(f'arm angle {name} must be finite')
 
     def achieved_com(self, frames: Array, com_t: Array, support: str) -> Array:
@@ -153,21 +166,27 @@ class WholeBodyIk:
         used = 0
         frames = self.kin.forward_array(q)
         _, com_t = self.kin.com(q, frames=frames)
+        rot_t = rot.T
+        left_idx, right_idx = self._leg_idx['left'], self._leg_idx['right']
+        t_torso_sup = np.eye(4)
+        t_torso_sup[:3, :3] = rot_t
         for used in range(1, self.iterations + 1):
-            t_sup_torso = tf.from_rotation_translation(rot, com_target - rot @ com_t)
-            t_torso_sup = tf.inverse(t_sup_torso)
+            # torso in the support frame (R, p); its inverse (Rᵀ, −Rᵀp) places the support sole
+            p_torso = com_target - rot @ com_t
+            t_torso_sup[:3, 3] = -rot_t @ p_torso
             t_torso_swing = t_torso_sup @ swing
             leg_ik = self.leg_ik if used == self.iterations else self._leg_ik_clamped
+            sup, sw = _leg_target(t_torso_sup), _leg_target(t_torso_swing)
             if support == 'left':
-                pair = leg_ik.solve_legs(t_torso_sup, t_torso_swing, support='left')
+                pair = leg_ik.solve_legs_checked(sup, sw, 'left')
             else:
-                pair = leg_ik.solve_legs(t_torso_swing, t_torso_sup, support='right')
-            q[self._leg_idx['left']] = pair.left.angles
-            q[self._leg_idx['right']] = pair.right.angles
+                pair = leg_ik.solve_legs_checked(sw, sup, 'right')
+            q[left_idx] = pair.left.angles
+            q[right_idx] = pair.right.angles
             reachable = pair.reachable
             frames = self.kin.forward_array(q)
             _, com_t = self.kin.com(q, frames=frames)
-            residual = float(np.linalg.norm(rot @ com_t + t_sup_torso[:3, 3] - com_target))
+            residual = float(np.linalg.norm(rot @ com_t + p_torso - com_target))
             if residual < self.tolerance_m and reachable:
                 break
         error = float(np.linalg.norm(self.achieved_com(frames, com_t, support) - com_target))
