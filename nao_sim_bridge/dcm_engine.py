@@ -154,8 +154,9 @@ class DcmEngine:
         self._av = values.astype(float).copy()       # anchor value
         self._nt = np.full(c, np.inf)                # next pending time [s] (inf: none)
         self._nv = self._av.copy()                   # next pending value (= anchor if none)
-        self._qt: list[list[float]] = [[] for _ in range(c)]   # pending times, ascending
-        self._qv: list[list[float]] = [[] for _ in range(c)]
+        if getattr(self, '_qt', None) is None or any(self._qt):
+            self._qt: list[list[float]] = [[] for _ in range(c)]   # pending times, ascending
+            self._qv: list[list[float]] = [[] for _ in range(c)]
         self._out = self._av.copy()
 
     @property
@@ -262,10 +263,18 @@ class DcmEngine:
             return CommandResult(False, str(e))
         except Exception as e:  # malformed shapes etc.
             return CommandResult(False, f"reset: malformed arguments ({type(e).__name__}: {e})")
-        clipped = np.clip(vals, self._lo, self._hi)
-        clamped = tuple(f"{self._label(c)}: {vals[c]:.6g} clamped to {clipped[c]:.6g}"
-                        for c in np.flatnonzero(clipped != vals).tolist())
         self._time = tt
+        return self.hold(vals)
+
+    def hold(self, values: np.ndarray) -> CommandResult:
+        """:meth:`reset` at the current time for a checked vector: ``values`` = (positions,
+        stiffness), shape (2N,), finite floats (the caller guarantees it; the simulator's
+        per-cycle set-points take this path). Clamped like :meth:`reset`."""
+        clipped = np.clip(values, self._lo, self._hi)
+        changed = clipped != values
+        clamped = () if not changed.any() else tuple(
+            f"{self._label(c)}: {values[c]:.6g} clamped to {clipped[c]:.6g}"
+            for c in np.flatnonzero(changed).tolist())
         self._init_state(clipped)
         return CommandResult(True, "reset", clamped)
 

@@ -179,6 +179,16 @@ class SimRobot:
         dropped, the values act from now on, then the dead time), but vectorised: it re-anchors
         the engine with ``DcmEngine.reset`` (~30 us instead of a 26-joint command). Values
         outside the joint limits / 0..1 are clamped; +-inf or a wrong length rejects it."""
+        if (isinstance(positions, np.ndarray) and positions.shape == (N_JOINTS,)
+                and isinstance(stiffness, (float, int)) and not isinstance(stiffness, bool)):
+            # the per-cycle path of a controller: one checked vector, no NaN to merge
+            values = np.empty(2 * N_JOINTS)
+            values[:N_JOINTS] = positions
+            values[N_JOINTS:] = stiffness
+            if np.isfinite(values).all():
+                res = self.engine.hold(values)
+                self._touch()
+                return res
         q_cur, s_cur = self.engine.current()
         try:
             q = q_cur if positions is None else np.array(positions, dtype=float).reshape(N_JOINTS)
