@@ -35,6 +35,7 @@ TARGETS = '/walk/targets'
 TORSO_TILT = '/walk/torso_tilt'
 GAIT_STATE = '/walk/gait_state'
 IK_COM_ERROR = '/walk/ik_com_error'
+IK_REACHABLE = '/walk/ik_reachable'
 CMD_VEL = '/cmd_vel'
 CMD_VEL_STAMPED = '/cmd_vel_stamped'
 # services (std_srvs/Trigger) of walking_engine
@@ -65,6 +66,7 @@ TOPIC_TYPES: dict[str, str] = {
     TORSO_TILT: 'std_msgs/msg/Float64',
     GAIT_STATE: 'std_msgs/msg/String',
     IK_COM_ERROR: 'std_msgs/msg/Float64',
+    IK_REACHABLE: 'std_msgs/msg/Bool',
     CMD_VEL: 'geometry_msgs/msg/Twist',
     CMD_VEL_STAMPED: 'geometry_msgs/msg/TwistStamped',
 }

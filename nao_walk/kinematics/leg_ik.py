@@ -36,10 +36,11 @@ import numpy as np
 from nao_walk.kinematics.leg_closed_form import hip_orth, solve5, solve5_all, solve6
 from nao_walk.kinematics.leg_geometry import (LEG_JOINTS, SIDES, SOLE_FRAMES, LegGeometry, LegIkError,
                                    Rot9, Vec3, check_side, clamp, is_rotation, violation)
-from nao_walk.kinematics.leg_nearest import MAX_REFINED_SEEDS, closest, cost, pose_errors
+from nao_walk.kinematics.leg_nearest import (MAX_REFINED_SEEDS, REFINE_ITERATIONS, closest, cost,
+                                            pose_errors)
 
 __all__ = ['SIDES', 'LEG_JOINTS', 'SOLE_FRAMES', 'POSITION_TOL_M', 'ROTATION_TOL_RAD',
-           'DEFAULT_ROTATION_WEIGHT_M', 'MAX_REFINED_SEEDS', 'UNREACHABLE_MODES', 'LegIkError',
+           'DEFAULT_ROTATION_WEIGHT_M', 'MAX_REFINED_SEEDS', 'REFINE_ITERATIONS', 'UNREACHABLE_MODES', 'LegIkError',
            'LegGeometry', 'LegIkResult', 'LegPairIkResult', 'LegIk']
 
 POSITION_TOL_M = 1e-7
@@ -132,11 +133,15 @@ class LegIk:
 
     def __init__(self, model: Optional[object] = None,
                  rotation_weight_m: float = DEFAULT_ROTATION_WEIGHT_M,
-                 unreachable: str = 'global'):
+                 unreachable: str = 'global', refined_seeds: int = MAX_REFINED_SEEDS,
+                 refine_iterations: int = REFINE_ITERATIONS):
         """``unreachable``: how targets that cannot be matched are handled —
         'global' (default): LM from the analytic branches and the best points of a 4⁶ grid
-        (closest pose; ~10 ms); 'local': LM from the analytic branches only (~1–3 ms, may stop in a
+        (closest pose; ~10 ms); 'local': LM from the analytic branches only (may stop in a
         local minimum); 'clamp': clamped analytic solution only (µs, not the closest).
+        ``refined_seeds`` × ``refine_iterations`` bounds the LM work of one unreachable leg solve
+        (residual/Jacobian evaluations, ~20–40 µs each): 'local' with a small budget is a fixed bound
+        for a control cycle (whole-body IK: 1 × 8).
         ``rotation_weight_m`` ρ [m/rad] of the cost (module docstring)."""
         if model is None:
             from nao_walk.description.robot_model import RobotModel
@@ -148,6 +153,10 @@ class LegIk:
         self.geometry = {s: LegGeometry.from_model(model, s) for s in SIDES}
         self.rotation_weight_m = float(rotation_weight_m)
         self.unreachable = unreachable
+        if int(refined_seeds) < 1 or int(refine_iterations) < 1:
+            raise LegIkError('refined_seeds and refine_iterations must be >= 1')
+        self.refined_seeds = int(refined_seeds)
+        self.refine_iterations = int(refine_iterations)
 
     # ----------------------------------------------------------------- public API
     def forward(self, angles, side: str) -> np.ndarray:
@@ -162,6 +171,9 @@ class LegIk:
         """Six leg angles placing the sole of ``side`` at ``pose`` (4×4 in base_link)."""
         g = self.geometry[check_side(side)]
         rot, pos = _target(pose)
+        return self._solve6(g, rot, pos)
+
+    def _solve6(self, g: LegGeometry, rot: Rot9, pos: Vec3) -> LegIkResult:
         rot_o, q = hip_orth(g, rot, pos)
         cands = [solve6(g, rot_o, q, 1.0, 1.0)]
         if violation(cands[0], g.lower, g.upper) > 0.0:
@@ -178,8 +190,12 @@ class LegIk:
     def solve_leg_with_fixed_hyp(self, pose, side: str, hyp: float) -> LegIkResult:
         """Five leg angles (HipYawPitch = ``hyp`` [rad], clamped to its limits) for ``pose``."""
         g = self.geometry[check_side(side)]
-        hyp = clamp(_check_angle(hyp, 'hyp'), g.lower[0], g.upper[0])
+        hyp = _check_angle(hyp, 'hyp')
         rot, pos = _target(pose)
+        return self._solve5(g, rot, pos, hyp)
+
+    def _solve5(self, g: LegGeometry, rot: Rot9, pos: Vec3, hyp: float) -> LegIkResult:
+        hyp = clamp(hyp, g.lower[0], g.upper[0])
         rot_o, q = hip_orth(g, rot, pos)
         cands = [solve5(g, rot_o, q, hyp, 1.0, 1.0, 1.0)]
         if violation(cands[0], g.lower, g.upper) > 0.0:
@@ -196,12 +212,20 @@ class LegIk:
         rotation).
         """
         support = check_side(support)
-        poses = {'left': pose_left, 'right': pose_right}
-        other = 'right' if support == 'left' else 'left'
-        first = self.solve_leg(poses[support], support)
-        second = self.solve_leg_with_fixed_hyp(poses[other], other, float(first.angles[0]))
-        res = {support: first, other: second}
-        return LegPairIkResult(left=res['left'], right=res['right'], support=support)
+        return self.solve_legs_checked(_target(pose_left), _target(pose_right), support)
+
+    def solve_legs_checked(self, target_left: tuple[Rot9, Vec3], target_right: tuple[Rot9, Vec3],
+                           support: str) -> LegPairIkResult:
+        """:meth:`solve_legs` for targets already validated: (R as a 9-tuple of an orthonormal
+        matrix, p [m]) of finite floats per sole, ``support`` 'left' or 'right' (the whole-body
+        IK checks its inputs once per call and skips the per-leg checks here)."""
+        if support == 'left':
+            first = self._solve6(self.geometry['left'], *target_left)
+            second = self._solve5(self.geometry['right'], *target_right, float(first.angles[0]))
+            return LegPairIkResult(left=first, right=second, support=support)
+        first = self._solve6(self.geometry['right'], *target_right)
+        second = self._solve5(self.geometry['left'], *target_left, float(first.angles[0]))
+        return LegPairIkResult(left=second, right=first, support=support)
 
     # ----------------------------------------------------------------- selection
     def _finish(self, g: LegGeometry, rot_t: Rot9, pos_t: Vec3, cands: list[list[float]],
@@ -221,7 +245,9 @@ class LegIk:
         ok = errs[0] <= POSITION_TOL_M and (errs[2] if fixed_hyp else errs[1]) <= ROTATION_TOL_RAD
         if not ok and self.unreachable != 'clamp':
             c, q, errs = closest(g, rot_t, pos_t, cands, (c, q, errs), rho, fixed_hyp,
-                                 global_seeds=self.unreachable == 'global')
+                                 global_seeds=self.unreachable == 'global',
+                                 max_seeds=self.refined_seeds,
+                                 iterations=self.refine_iterations)
             ok = (errs[0] <= POSITION_TOL_M
                   and (errs[2] if fixed_hyp else errs[1]) <= ROTATION_TOL_RAD)
         return LegIkResult(angles=np.array(q), reachable=bool(ok), position_error_m=errs[0],
