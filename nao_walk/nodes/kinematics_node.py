@@ -86,8 +86,10 @@ class KinematicsNode(Node):
             self.pub_reachable.publish(Bool(data=bool(result.reachable)))
             line = self.episodes.update(result.reachable, result.com_error_m,
                                         stamp_to_s(msg.header.stamp))
-            if line is not None:
-                (self.get_logger().info if result.reachable else self.get_logger().warning)(line)
+            if line is not None and result.reachable:    # rclpy: one severity per call site
+                self.get_logger().info(line)
+            elif line is not None:
+                self.get_logger().warning(line)
 
     @staticmethod
     def _trajectory() -> JointTrajectory:
