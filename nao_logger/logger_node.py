@@ -1,17 +1,30 @@
 """``nao_logger`` node: records the graph's topics (raw CDR) into crash-safe rosbag2/MCAP directories.
 
 Parameters (defaults in ``config/logger.yaml``): output_dir, topics (globs), exclude (globs), autostart,
-segment_duration_s, split_duration_s, split_size_mb, discovery_period_s, subscription_depth,
-max_queue_messages, compress, bag_prefix, stamp_source, max_stamp_offset_s, receive_mode, poll_period_s.
+flush_period_s, max_bag_size_mb, max_bag_duration_s, chunk_size_kb, discovery_period_s, expected_topics,
+topic_timeout_s, subscription_depth, max_queue_messages, max_held_messages, compress, bag_prefix, stamp_source,
+max_stamp_offset_s, receive_mode, poll_period_s, robot_tf, robot_tf_period_s.
 
-Services (std_srvs/Trigger): ``~/start`` (new bag), ``~/stop`` (close it), ``~/split`` (close, open a new one).
+Services (std_srvs/Trigger): ``~/start`` (new bag), ``~/stop`` (close it), ``~/split`` (next MCAP file of the bag).
+
+Missing topics: every topic named without wildcards in ``topics`` (with ``topics: ['*']``: every topic of
+``expected_topics``, the bridge's) that has no publisher ``topic_timeout_s`` after the start is reported
+with one warning (and an info line once it appears), so a logger started next to a dead graph does not
+record only /rosout in silence.
+
+Robot model (``robot_tf``): from /joint_states, /odom and /sim/ground_truth/torso the logger computes /tf
+(at most every ``robot_tf_period_s`` of bag time), /tf_static and /robot_description (see
+:mod:`nao_logger.robot_tf`) and writes them into the bag as if they had been published (no ROS publisher:
+rclpy here has no tf2_msgs).
 
 Timestamps (``stamp_source``): ``header`` (default) = the bag (log) time of a message is its header stamp
 (first field std_msgs/Header or builtin_interfaces/Time, read from the CDR bytes; see nao_logger.stamps);
 messages without one (or with a zero stamp, or a stamp more than ``max_stamp_offset_s`` from the receive
 time, i.e. another time base) get the receive time on the node clock. ``receive`` = always the receive time
-(rosbag2 semantics). The node clock is sim time when ``use_sim_time`` is true (0 until the first /clock
-arrives), wall time otherwise. Header stamps always stay inside the messages.
+(rosbag2 semantics). The node clock is sim time when ``use_sim_time`` is true, wall time otherwise; messages
+that arrive while the sim clock still reads 0 (before the first /clock) are held (up to
+``max_held_messages``) and stamped by the same rule once it runs, so no message gets bag time 0.
+Header stamps always stay inside the messages.
 
 Receiving (``receive_mode``): ``poll`` (default) = the raw subscriptions live on a second node that no
 executor spins; a thread takes every waiting message of every subscription each ``poll_period_s`` (one
@@ -24,6 +37,7 @@ KEEP_LAST(subscription_depth).
 """
 from __future__ import annotations
 
+import collections
 import contextlib
 import importlib
 import threading
@@ -40,10 +54,12 @@ from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, Qo
 from std_srvs.srv import Trigger
 
 from nao_logger.recorder import Recorder, RecorderError
+from nao_logger.robot_tf import RobotRecorder
 from nao_logger.selection import TopicSelection
 from nao_logger.stamps import has_leading_stamp, make_stamper
+from nao_logger.topic_watch import MissingTopics
 
-_ARRAY = {'topics', 'exclude'}
+_ARRAY = {'topics', 'exclude', 'expected_topics'}
 
 
 def _defaults() -> dict:
@@ -52,10 +68,12 @@ def _defaults() -> dict:
         return load_config('logger')
     except Exception:  # noqa: BLE001 - fall back to built-in defaults when config is not found
         return {'output_dir': 'bags', 'topics': ['*'], 'exclude': ['/parameter_events'], 'autostart': True,
-                'segment_duration_s': 1.0, 'split_duration_s': 600.0, 'split_size_mb': 0.0,
-                'discovery_period_s': 0.5, 'subscription_depth': 1000, 'max_queue_messages': 1000000,
+                'flush_period_s': 1.0, 'max_bag_size_mb': 0.0, 'max_bag_duration_s': 0.0, 'chunk_size_kb': 1024.0,
+                'discovery_period_s': 0.5, 'expected_topics': ['/clock', '/joint_states'], 'topic_timeout_s': 5.0,
+                'subscription_depth': 1000, 'max_queue_messages': 1000000, 'max_held_messages': 100000,
                 'compress': True, 'bag_prefix': 'nao_', 'stamp_source': 'header',
-                'max_stamp_offset_s': 10.0, 'receive_mode': 'poll', 'poll_period_s': 0.005}
+                'max_stamp_offset_s': 10.0, 'receive_mode': 'poll', 'poll_period_s': 0.005,
+                'robot_tf': True, 'robot_tf_period_s': 0.02}
 
 
 def message_class(msgtype: str):
@@ -95,10 +113,12 @@ class LoggerNode(Node):
                                     "using 'header'")
         self.use_header = p['stamp_source'] != 'receive'
         self.max_offset_ns = int(float(p['max_stamp_offset_s']) * 1e9)
+        self._held: collections.deque = collections.deque(maxlen=max(1, int(p['max_held_messages'])))
+        self._held_lock = threading.Lock()
         self.recorder = Recorder(
-            p['output_dir'], segment_duration_s=float(p['segment_duration_s']),
-            split_duration_s=float(p['split_duration_s']), split_size_mb=float(p['split_size_mb']),
-            compress=bool(p['compress']), max_queue=int(p['max_queue_messages']), prefix=str(p['bag_prefix']),
+            p['output_dir'], flush_period_s=max(0.01, float(p['flush_period_s'])),
+            max_bag_size_mb=float(p['max_bag_size_mb']), max_bag_duration_s=float(p['max_bag_duration_s']),
+            chunk_size_kb=float(p['chunk_size_kb']), compress=bool(p['compress']), max_queue=int(p['max_queue_messages']), prefix=str(p['bag_prefix']),
             on_error=lambda m: self.get_logger().error(m), on_info=lambda m: self.get_logger().info(m))
         self._subs: dict[str, object] = {}
         self.receive_mode = str(p['receive_mode'])
@@ -119,11 +139,19 @@ class LoggerNode(Node):
             self.receive_mode = 'executor'
         self._skipped: set[str] = set()
         self._clock = self.get_clock()
+        self.watch = MissingTopics(p['topics'], p['expected_topics'], float(p['topic_timeout_s']))
+        self._watch_t0 = time.monotonic()
+        self.robot = None
+        if p['robot_tf']:
+            try:
+                self.robot = RobotRecorder(self.recorder, float(p['robot_tf_period_s']))
+            except Exception as err:  # noqa: BLE001 - URDF missing or unreadable: record without /tf
+                self.get_logger().error(f'robot_tf disabled: {err}')
         self.create_service(Trigger, '~/start', self._srv_start)
         self.create_service(Trigger, '~/stop', self._srv_stop)
         self.create_service(Trigger, '~/split', self._srv_split)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self._discovery = self.create_timer(float(p['discovery_period_s']), self.discover, clock=steady)
+        self._discovery = self.create_timer(float(p['discovery_period_s']), self._on_discovery, clock=steady)
         self._status = self.create_timer(10.0, self._log_status, clock=steady)
         self.discover()
         if p['autostart']:
@@ -148,9 +176,17 @@ class LoggerNode(Node):
 
     def discover(self) -> None:
         """Subscribe to every new topic that matches the selection."""
+        generated = self.robot.topics if self.robot is not None else ()
         for topic, types in self.get_topic_names_and_types():
             if topic in self._subs or topic in self._skipped or not self.selection.matches(topic):
                 continue
+            if topic in generated:
+                if self.get_publishers_info_by_topic(topic):
+                    self.get_logger().warning(f'{topic} has a publisher in the graph: recording it instead '
+                                              'of computing it')
+                    self.robot.drop(topic)
+                else:
+                    continue
             msgtype = types[0]
             try:
                 cls = message_class(msgtype)
@@ -163,50 +199,82 @@ class LoggerNode(Node):
             push, clock = self.recorder.push, self._clock
             stamp = make_stamper(self.use_header and has_leading_stamp(self.recorder.typestore, msgtype),
                                  lambda: clock.now().nanoseconds, self.max_offset_ns)
+            push = self._pusher(topic, tid, stamp)
             if self._rx is not None:
                 sub = self._rx.create_subscription(cls, topic, lambda _d: None, qos, raw=True,
                                                    event_callbacks=SubscriptionEventCallbacks(
                                                        use_default_callbacks=False))
                 self._subs[topic] = sub
-                self._poll_list = self._poll_list + [(sub, tid, stamp)]
+                self._poll_list = self._poll_list + [(sub, push)]
                 self.get_logger().info(f'recording {topic} [{msgtype}]')
                 continue
             events = SubscriptionEventCallbacks(message_lost=self._on_lost, use_default_callbacks=False)
             holder: list = []
             self._subs[topic] = self.create_subscription(
-                cls, topic, self._callback(tid, stamp, holder), qos, raw=True, event_callbacks=events)
+                cls, topic, self._callback(push, holder), qos, raw=True, event_callbacks=events)
             holder.append(self._subs[topic])
             self.get_logger().info(f'recording {topic} [{msgtype}]')
 
     DRAIN_MAX = 50
 
+    def _pusher(self, topic: str, tid: int, stamp):
+        """Function raw bytes -> stamp, enqueue (or hold while the clock reads 0), feed the robot model."""
+        push, held, robot = self.recorder.push, self._held, self.robot
+        feed = robot.feeder(topic) if robot is not None else None
+
+        def stamped(t: int, data: bytes) -> None:
+            push(tid, t, data)
+            if feed is not None:
+                feed(t, data)
+
+        def on_message(data: bytes) -> None:
+            t = stamp(data)
+            if t is None:
+                with self._held_lock:
+                    held.append((stamped, stamp, data))
+                return
+            if held:
+                self._release_held()
+            stamped(t, data)
+        return on_message
+
+    def _release_held(self) -> None:
+        """Stamp and enqueue the messages held while the clock read 0 (in arrival order)."""
+        with self._held_lock:
+            while self._held:
+                stamped, stamp, data = self._held[0]
+                t = stamp(data)
+                if t is None:
+                    return
+                self._held.popleft()
+                stamped(t, data)
+
     def _poll(self) -> None:
         """receive_mode 'poll': take every waiting message of every subscription, sleep, repeat."""
-        push = self.recorder.push
         while self._polling:
-            for sub, tid, stamp in self._poll_list:
+            for sub, on_message in self._poll_list:
                 try:
                     with sub.handle:
                         for _ in range(10_000):
                             taken = sub.handle.take_message(sub.msg_type, True)
                             if taken is None:
                                 break
-                            push(tid, stamp(taken[0]), taken[0])
+                            on_message(taken[0])
                 except Exception:  # noqa: BLE001 - subscription destroyed / context shut down
                     if not self._polling:
                         return
+            if self._held:
+                self._release_held()
             time.sleep(self._poll_period_s)
 
-    def _callback(self, tid: int, stamp, holder: list):
+    def _callback(self, on_message, holder: list):
         """Raw callback: enqueue, then take what else is already waiting on this subscription (<= DRAIN_MAX).
 
         Draining in the callback lets a logger that fell behind (CPU starved) catch up without one executor
         wait-set round per message; ``take_message`` is what rclpy's executor itself calls.
         """
-        push = self.recorder.push
-
         def callback(data: bytes) -> None:
-            push(tid, stamp(data), data)
+            on_message(data)
             if not holder:
                 return
             sub = holder[0]
@@ -216,10 +284,23 @@ class LoggerNode(Node):
                         taken = sub.handle.take_message(sub.msg_type, True)
                     if taken is None:
                         return
-                    push(tid, stamp(taken[0]), taken[0])
+                    on_message(taken[0])
             except Exception:  # noqa: BLE001 - subscription destroyed or rclpy internals changed
                 holder.clear()
         return callback
+
+    def _on_discovery(self) -> None:
+        """Steady timer: new topics, held messages (executor mode), warnings about missing topics."""
+        self.discover()
+        if self._held:
+            self._release_held()
+        missing, found = self.watch.check(time.monotonic() - self._watch_t0, self._subs)
+        for topic in missing:
+            self.get_logger().warning(
+                f'{topic} not seen {self.watch.timeout_s:g} s after the start: no publisher (is the bridge '
+                f'running, same ROS_DOMAIN_ID?); recording {len(self._subs)} topics: {", ".join(sorted(self._subs))}')
+        for topic in found:
+            self.get_logger().info(f'{topic} appeared, recording it')
 
     def _log_status(self) -> None:
         """Every 10 s (steady clock) while recording: counters of the current bag."""

@@ -1,75 +1,43 @@
 """Crash-safe rosbag2/MCAP recorder core (no rclpy).
 
-A recording is a rosbag2 directory (``metadata.yaml`` + MCAP files, version 8, zstd chunk compression) that
-``ros2 bag play``, Foxglove, PlotJuggler, ``rosbags`` and the ``mcap`` reader open.
+A recording is one rosbag2 directory as ``ros2 bag record -s mcap`` (Jazzy) writes it: ``metadata.yaml`` +
+``<bag>_0.mcap``, ``<bag>_1.mcap``, ... — one MCAP file per split. A new file starts when the current one
+holds ``max_bag_size_mb`` of data or ``max_bag_duration_s`` of bag time (both 0 = never, rosbag2's
+defaults), or on :meth:`Recorder.split`.
 
-Crash safety: the bag is written as a sequence of short *segments* (``segment_duration_s``, default 1 s of wall
-time). Each segment is a complete MCAP file written by rosbags' MCAP storage writer into a hidden directory
-``.open_<k>/``; when it is closed it is renamed (atomic) to ``<bag>_<k>.mcap`` and ``metadata.yaml`` is rewritten
-(atomic replace) to list all closed files. After a SIGKILL only the open segment (<= ``segment_duration_s`` of
-data plus the writer queue) is lost; everything else is readable without repair. ``nao_bag repair`` (see
-:mod:`nao_logger.repair`) rebuilds ``metadata.yaml`` from the files present if the crash hit between rename and
-metadata update.
+Crash safety comes from MCAP chunking (:class:`nao_logger.mcap_file.McapFile`): the open chunk is written
+at least every ``flush_period_s`` (wall time, default 1 s) together with a new summary, and
+``metadata.yaml`` is rewritten (atomically) after it. A SIGKILL therefore loses at most the last flush
+period (plus the writer queue), and the bag stays readable by every reader without repair.
 
-Threading: :meth:`Recorder.push` only appends ``(topic_id, t_ns, bytes)`` to a deque (lock-free, O(1)); a worker
-thread drains the deque, writes, rotates segments and splits bags. Write errors (disk full, unwritable path) are
-reported through ``on_error`` (at most one line per second); the failed segment is dropped, the closed ones
-stay readable, messages arriving in the following ``ERROR_BACKOFF_S`` are counted as lost and then the recorder
-tries again with a new segment.
+Threading: :meth:`Recorder.push` only appends ``(topic_id, t_ns, bytes)`` to a deque (O(1)); a worker
+thread drains it, writes, flushes and splits. Write errors (disk full, unwritable path) are reported
+through ``on_error`` (at most one line per second); the failed file is closed as it is (its flushed
+chunks stay readable), messages arriving in the following ``ERROR_BACKOFF_S`` are counted as lost and
+then the recorder continues with a new file.
 """
 from __future__ import annotations
 
 import collections
 import datetime as _dt
 import os
-import shutil
 import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
-from rosbags.interfaces import Connection, ConnectionExtRosbag2, MessageDefinition, MessageDefinitionFormat, Qos
-from rosbags.rosbag2.enums import CompressionMode
-from rosbags.rosbag2.metadata import dump_qos_v8
-from rosbags.rosbag2.storage_mcap import McapWriter
+from rosbags.interfaces import Qos
 from rosbags.typesys import Stores, get_typestore
 
-from nao_logger.bag_meta import segment_metadata, write_metadata
+from nao_logger.bag_meta import FileEntry, TopicInfo, bag_metadata, embedded_record, write_metadata
+from nao_logger.mcap_file import McapFile
 
-BAG_VERSION = 8
+__all__ = ['Recorder', 'RecorderError', 'RecorderStats', 'TopicInfo', 'bag_name']
 
 
 class RecorderError(RuntimeError):
     """Recording could not be started or a topic could not be registered."""
-
-
-@dataclass
-class TopicInfo:
-    """A recorded topic: name, ROS 2 type ``pkg/msg/Type``, definition, RIHS01 hash and offered QoS."""
-
-    name: str
-    msgtype: str
-    msgdef: str
-    rihs01: str
-    qos: list[Qos] = field(default_factory=list)
-    _qos_yaml: str | None = field(default=None, repr=False, compare=False)
-
-    @property
-    def qos_yaml(self) -> str:
-        """offered_qos_profiles as rosbag2 v8 writes it (a YAML string), computed once."""
-        if self._qos_yaml is None:
-            self._qos_yaml = dump_qos_v8(list(self.qos))
-        return self._qos_yaml
-
-    def connection(self, topic_id: int) -> Connection:
-        """rosbags Connection of this topic (channel id = topic_id + 1 in every file)."""
-        fmt = MessageDefinitionFormat.IDL if self.msgdef.startswith('=' * 80 + '\nIDL: ') \
-            else MessageDefinitionFormat.MSG
-        return Connection(id=topic_id + 1, topic=self.name, msgtype=self.msgtype,
-                          msgdef=MessageDefinition(fmt, self.msgdef), digest=self.rihs01, msgcount=0,
-                          ext=ConnectionExtRosbag2(serialization_format='cdr', offered_qos_profiles=list(self.qos)),
-                          owner=None)
 
 
 @dataclass
@@ -91,83 +59,39 @@ def bag_name(now: _dt.datetime | None = None, prefix: str = 'nao_') -> str:
     return f'{prefix}{now:%Y%m%dT%H%M%S}_{now.microsecond // 1000:03d}Z'
 
 
-class _Segment:
-    """One open MCAP file (hidden directory until closed).
+class _File:
+    """The open MCAP file of the bag and the channel of each topic in it."""
 
-    Written with rosbags' storage-level ``McapWriter`` (the class ``rosbags.rosbag2.Writer`` uses), fed with
-    connections and QoS strings prepared once per topic: the high-level Writer re-serializes QoS and metadata
-    with ruamel.yaml per file, which cost ~80 ms per 1-s segment with 25 topics (8 % of a core).
-    """
+    def __init__(self, path: Path, compress: bool, chunk_size: int) -> None:
+        self.mcap = McapFile(path, chunk_size=chunk_size, compress=compress)
+        self.entry = FileEntry(path.name)
+        self.channels: dict[int, int] = {}      # topic id -> channel id
+        self.schemas: dict[str, int] = {}       # msgtype -> schema id
+        self.topic_of: dict[int, int] = {}      # channel id -> topic id
+        self.first_t: int | None = None
 
-    def __init__(self, bag_dir: Path, index: int, compress: bool) -> None:
-        self.index = index
-        self.tmp_dir = bag_dir / f'.open_{index}'
-        self.final = bag_dir / f'{bag_dir.name}_{index}.mcap'
-        self.tmp_dir.mkdir()
-        self.storage = McapWriter(self.tmp_dir, CompressionMode.STORAGE if compress else CompressionMode.NONE)
-        self.types: set[str] = set()
-        self.conns: dict[int, Connection] = {}
-        self.counts: dict[int, int] = collections.defaultdict(int)
-        self.t_min = 2**63 - 1
-        self.t_max = 0
+    def write(self, tid: int, topic: TopicInfo, t_ns: int, data: bytes) -> None:
+        cid = self.channels.get(tid)
+        if cid is None:
+            sid = self.schemas.get(topic.msgtype)
+            if sid is None:
+                sid = self.mcap.add_schema(topic.msgtype, topic.schema_encoding, topic.msgdef.encode())
+                self.schemas[topic.msgtype] = sid
+            cid = self.mcap.add_channel(topic.name, 'cdr', sid, topic.channel_metadata())
+            self.channels[tid] = cid
+            self.topic_of[cid] = tid
+        if self.first_t is None:
+            self.first_t = t_ns
+        self.mcap.add_message(cid, t_ns, data)
 
-    def write(self, topic_id: int, topic: TopicInfo, t_ns: int, data: bytes) -> None:
-        conn = self.conns.get(topic_id)
-        if conn is None:
-            conn = topic.connection(topic_id)
-            if topic.msgtype not in self.types:
-                self.storage.add_msgtype(conn)
-                self.types.add(topic.msgtype)
-            self.storage.add_connection(conn, topic.qos_yaml)
-            self.conns[topic_id] = conn
-        self.storage.write(conn, t_ns, data)
-        self.counts[topic_id] += 1
-        if t_ns < self.t_min:
-            self.t_min = t_ns
-        if t_ns > self.t_max:
-            self.t_max = t_ns
+    def sync_entry(self) -> None:
+        m = self.mcap
+        self.entry.count, self.entry.start_ns, self.entry.end_ns = m.message_count, m.t_min, m.t_max
 
-    def close(self) -> int:
-        """Finish the file and move it into the bag; returns its size [bytes]."""
-        n = sum(self.counts.values())
-        self.storage.close(BAG_VERSION, segment_metadata(self.final.name, self.t_min, self.t_max, n))
-        produced = self.tmp_dir / f'{self.tmp_dir.name}.mcap'
-        os.replace(produced, self.final)
-        shutil.rmtree(self.tmp_dir, ignore_errors=True)
-        return self.final.stat().st_size
-
-    def abort(self) -> None:
-        try:
-            self.storage.bio.close()
-        except Exception:  # noqa: BLE001 - best effort on a failing disk
-            pass
-        shutil.rmtree(self.tmp_dir, ignore_errors=True)
-
-
-class _Bag:
-    """Bookkeeping of one rosbag2 directory: closed files, per-topic counts, metadata.yaml."""
-
-    def __init__(self, path: Path, topics: list[TopicInfo]) -> None:
-        self.path = path
-        self.topics = topics
-        self.files: list[dict] = []
-        self.counts: dict[int, int] = collections.defaultdict(int)
-        self.next_index = 0
-        self.bytes = 0
-        self.started = time.monotonic()
-
-    def add_file(self, seg: _Segment, size: int) -> None:
-        n = sum(seg.counts.values())
-        self.files.append({'path': seg.final.name, 'start': seg.t_min, 'end': seg.t_max, 'count': n})
-        for tid, c in seg.counts.items():
-            self.counts[tid] += c
-        self.bytes += size
-        self.write_metadata()
-
-    def write_metadata(self) -> None:
-        known = {tid for tid in self.counts}
-        topics = [(t, self.counts.get(tid, 0)) for tid, t in enumerate(self.topics) if tid in known]
-        write_metadata(self.path, self.files, topics)
+    def counts_on_disk(self) -> dict[int, int]:
+        """topic id -> messages of this file on disk (closed chunks)."""
+        counts = self.mcap.closed_counts()
+        return {self.topic_of[cid]: n for cid, n in counts.items()}
 
 
 class Recorder:
@@ -175,41 +99,51 @@ class Recorder:
 
     Args:
         output_dir: parent directory of the bag directories.
-        segment_duration_s: wall time per MCAP file [s] (bounds the loss on SIGKILL).
-        split_duration_s: start a new bag directory after this wall time [s] (0 = never).
-        split_size_mb: start a new bag directory after this many MB of closed files (0 = never).
+        flush_period_s: the open chunk is written at least this often (wall time) [s]: the most a SIGKILL loses.
+        max_bag_size_mb: start a new MCAP file after this many MB in the current one (0 = never) [MB].
+        max_bag_duration_s: ... or after this much bag time in it (0 = never) [s].
+        chunk_size_kb: close a chunk earlier when it holds this much (uncompressed) [KiB].
         compress: zstd chunk compression.
         max_queue: messages waiting for the writer before new ones are dropped (counted).
         on_error / on_info: callbacks for log lines (called from the worker thread).
     """
 
-    def __init__(self, output_dir: str | Path, *, segment_duration_s: float = 1.0,
-                 split_duration_s: float = 0.0, split_size_mb: float = 0.0, compress: bool = True,
+    ERROR_BACKOFF_S = 1.0       # after a write error: messages of the next second are dropped (counted)
+
+    def __init__(self, output_dir: str | Path, *, flush_period_s: float = 1.0, max_bag_size_mb: float = 0.0,
+                 max_bag_duration_s: float = 0.0, chunk_size_kb: float = 1024.0, compress: bool = True,
                  max_queue: int = 1_000_000, prefix: str = 'nao_',
                  on_error: Callable[[str], None] | None = None,
                  on_info: Callable[[str], None] | None = None) -> None:
-        if segment_duration_s <= 0:
-            raise RecorderError(f'segment_duration_s must be > 0, got {segment_duration_s}')
+        if not flush_period_s > 0:
+            raise RecorderError(f'flush_period_s must be > 0, got {flush_period_s}')
         self.output_dir = Path(output_dir)
-        self.segment_duration_s = float(segment_duration_s)
-        self.split_duration_s = float(split_duration_s)
-        self.split_size_mb = float(split_size_mb)
+        self.flush_period_s = float(flush_period_s)
+        self.max_bytes = max(0.0, float(max_bag_size_mb)) * 1e6
+        self.max_duration_ns = int(max(0.0, float(max_bag_duration_s)) * 1e9)
+        self.chunk_size = max(1024, int(chunk_size_kb * 1024))
         self.compress = compress
         self.max_queue = int(max_queue)
         self.prefix = prefix
         self.on_error = on_error or (lambda msg: None)
         self.on_info = on_info or (lambda msg: None)
+        self.custom_data: dict[str, str] = {'recorder': 'nao_logger'}
         self.typestore = get_typestore(Stores.ROS2_JAZZY)
         self.topics: list[TopicInfo] = []
         self._topic_ids: dict[str, int] = {}
         self._queue: collections.deque = collections.deque()
-        self._lock = threading.Lock()          # guards bag/segment state between worker and control calls
+        self._lock = threading.Lock()          # guards bag/file state between worker and control calls
         self._wake = threading.Event()
         self._stop_worker = False
-        self._bag: _Bag | None = None
-        self._seg: _Segment | None = None
+        self._bag: Path | None = None
+        self._file: _File | None = None
+        self._files: list[FileEntry] = []
+        self._closed_counts: dict[int, int] = collections.defaultdict(int)   # topic id -> count in closed files
         self._recording = False
-        self._split_request = False
+        self._flushed_at = 0.0
+        self._retry_at = 0.0
+        self._last_report = -1e9
+        self._suppressed = 0
         self.stats = RecorderStats()
         self._worker = threading.Thread(target=self._run, name='nao_logger_writer', daemon=True)
         self._worker.start()
@@ -240,37 +174,43 @@ class Recorder:
 
     @property
     def bag_path(self) -> Path | None:
-        return self._bag.path if self._bag else None
+        return self._bag
 
     def start(self) -> Path:
         """Create a new bag directory and start recording. RecorderError if it cannot be created."""
         with self._lock:
             if self._recording:
-                raise RecorderError(f'already recording into {self._bag.path}')
-            path = self._new_bag_dir()
-            self._bag = _Bag(path, self.topics)
-            self.stats = RecorderStats(bag=path)
+                raise RecorderError(f'already recording into {self._bag}')
+            self._bag = self._new_bag_dir()
+            self._files, self._file = [], None
+            self._closed_counts = collections.defaultdict(int)
+            self.stats = RecorderStats(bag=self._bag)
             self._recording = True
-        self.on_info(f'recording into {path}')
-        return path
+            self._write_metadata()
+        self.on_info(f'recording into {self._bag}')
+        return self._bag
 
     def stop(self) -> RecorderStats:
-        """Flush the queue, close the open segment, write metadata.yaml."""
+        """Flush the queue, close the open file, write metadata.yaml."""
         if not self._recording:
             raise RecorderError('not recording')
         self._recording = False
-        self._drain_now()
         with self._lock:
-            self._close_segment()
-            self._bag = None
+            self._drain()
+            self._close_file()
+            self._write_metadata()
         self.on_info(f'closed {self.stats.bag}: {self.stats.written} messages in {self.stats.files} files')
         return self.stats
 
     def split(self) -> Path:
-        """Close the current bag and continue in a new one; returns the new path."""
-        if self._recording:
-            self.stop()
-        return self.start()
+        """Close the current MCAP file and continue in the next one (same bag); returns the bag path."""
+        if not self._recording:
+            raise RecorderError('not recording')
+        with self._lock:
+            self._drain()
+            self._close_file()
+            self._write_metadata()
+        return self._bag
 
     def push(self, topic_id: int, t_ns: int, data: bytes) -> None:
         """Enqueue one serialized message (called from subscription callbacks; never blocks)."""
@@ -323,11 +263,8 @@ class Recorder:
             self._wake.clear()
             with self._lock:
                 self._drain()
-                self._maybe_rotate()
-
-    def _drain_now(self) -> None:
-        with self._lock:
-            self._drain()
+                if self._file is not None and time.monotonic() - self._flushed_at >= self.flush_period_s:
+                    self._flush_file()
 
     def _drain(self) -> None:
         queue = self._queue
@@ -335,77 +272,93 @@ class Recorder:
             tid, t_ns, data = queue.popleft()
             if self._bag is None:
                 continue
-            if self._seg is None and (time.monotonic() < self._retry_at or not self._open_segment()):
+            if self._file is not None and self._should_split(t_ns):
+                self._close_file()
+            if self._file is None and (time.monotonic() < self._retry_at or not self._open_file()):
                 self.stats.lost_on_error += 1
                 continue
             try:
-                self._seg.write(tid, self.topics[tid], t_ns, data)
+                self._file.write(tid, self.topics[tid], t_ns, data)
                 self.stats.written += 1
             except OSError as err:
-                self._segment_failed(err)
-            if time.monotonic() - self._seg_opened >= self.segment_duration_s:
-                self._close_segment()
+                self._file_failed(err)
 
-    def _maybe_rotate(self) -> None:
-        if self._seg is not None and time.monotonic() - self._seg_opened >= self.segment_duration_s:
-            self._close_segment()
-        bag = self._bag
-        if bag is None or not self._recording:
-            return
-        too_long = self.split_duration_s > 0 and time.monotonic() - bag.started >= self.split_duration_s
-        too_big = self.split_size_mb > 0 and bag.bytes >= self.split_size_mb * 1e6
-        if too_long or too_big:
-            self._close_segment()
-            try:
-                path = self._new_bag_dir()
-            except RecorderError as err:
-                self._report(str(err))
-                return
-            self.on_info(f'split: closed {bag.path}, continuing in {path}')
-            self._bag = _Bag(path, self.topics)
-            self.stats.bag = path
+    def _should_split(self, t_ns: int) -> bool:
+        f = self._file
+        too_big = self.max_bytes > 0 and f.mcap.size >= self.max_bytes
+        too_long = self.max_duration_ns > 0 and f.first_t is not None and t_ns - f.first_t > self.max_duration_ns
+        return too_big or too_long
 
-    _seg_opened = 0.0
-    _retry_at = 0.0
-    _last_report = -1e9
-    _suppressed = 0
-    ERROR_BACKOFF_S = 1.0       # after a write error: messages of the next second are dropped (counted)
-
-    def _open_segment(self) -> bool:
-        bag = self._bag
+    def _open_file(self) -> bool:
+        path = self._bag / f'{self._bag.name}_{len(self._files)}.mcap'
         try:
-            self._seg = _Segment(bag.path, bag.next_index, self.compress)
-        except Exception as err:  # noqa: BLE001 - OSError or rosbags WriterError (dir exists etc.)
-            self._report(f'cannot open segment in {bag.path}: {err}')
-            self._seg = None
+            self._file = _File(path, self.compress, self.chunk_size)
+        except OSError as err:
+            self._report(f'cannot open {path}: {err.strerror or err}')
+            self._file = None
             return False
-        bag.next_index += 1
-        self._seg_opened = time.monotonic()
+        self._files.append(self._file.entry)
+        self._flushed_at = time.monotonic()
+        self.stats.files = len(self._files)
         return True
 
-    def _close_segment(self) -> None:
-        seg, self._seg = self._seg, None
-        if seg is None:
+    def _metadata(self) -> dict:
+        counts = collections.defaultdict(int, self._closed_counts)
+        if self._file is not None:
+            for tid, n in self._file.counts_on_disk().items():
+                counts[tid] += n
+        topics = [(t, counts.get(tid, 0)) for tid, t in enumerate(self.topics) if tid in counts]
+        return bag_metadata(self._files, topics, self.custom_data)
+
+    def _write_metadata(self) -> None:
+        if self._bag is None:
             return
         try:
-            size = seg.close()
-            self._bag.add_file(seg, size)
-            self.stats.files += 1
-            self.stats.bytes += size
-        except Exception as err:  # noqa: BLE001 - disk full while closing
-            n = sum(seg.counts.values())
-            self.stats.lost_on_error += n
-            self.stats.written -= n
-            seg.abort()
-            self._report(f'writing {seg.final} failed ({err}); {n} messages lost, earlier files stay readable')
+            write_metadata(self._bag, self._metadata())
+        except OSError as err:
+            self._report(f'cannot write {self._bag / "metadata.yaml"}: {err.strerror or err}')
 
-    def _segment_failed(self, err: Exception) -> None:
-        seg, self._seg = self._seg, None
-        n = sum(seg.counts.values()) + 1
-        self.stats.lost_on_error += n
-        self.stats.written -= n - 1
-        seg.abort()
-        self._report(f'write error in {seg.final} ({err}); {n} messages lost, earlier files stay readable')
+    def _flush_file(self, closing: bool = False) -> None:
+        """Write the open chunk with a fresh summary + rosbag2 record, then metadata.yaml."""
+        f = self._file
+        try:
+            # the embedded record describes the bag as it will be once this chunk is on disk
+            f.mcap.flush()
+            f.sync_entry()
+            f.mcap.set_metadata('rosbag2', embedded_record(self._metadata()))
+            if closing:
+                f.mcap.close()
+            else:
+                f.mcap.flush()
+        except OSError as err:
+            self._file_failed(err)
+            return
+        self._flushed_at = time.monotonic()
+        self._write_metadata()
+
+    def _close_file(self) -> None:
+        f = self._file
+        if f is None:
+            return
+        self._flush_file(closing=True)
+        if self._file is None:          # failed while closing: already accounted
+            return
+        for tid, n in f.counts_on_disk().items():
+            self._closed_counts[tid] += n
+        self.stats.bytes += f.mcap.size
+        self._file = None
+
+    def _file_failed(self, err: Exception) -> None:
+        f, self._file = self._file, None
+        lost = f.mcap.pending
+        self.stats.lost_on_error += lost + 1
+        self.stats.written -= lost
+        f.mcap.abort()
+        f.sync_entry()
+        for tid, n in f.counts_on_disk().items():
+            self._closed_counts[tid] += n
+        self._report(f'write error in {f.entry.path} ({err}); {lost + 1} messages lost, '
+                     'the chunks written before stay readable')
 
     def _report(self, msg: str) -> None:
         """Log an error (at most one line per ``ERROR_BACKOFF_S``) and pause writing for that long."""

@@ -2,9 +2,10 @@
 
 * Timing: message k is published at wall time ``w0 + (t_k - t_0) / rate`` (``t`` = bag time); the wait uses
   ``time.sleep`` on the monotonic clock (a tool, not a control path).
-* ``/clock`` (rosgraph_msgs/Clock) is generated from bag time before every message and at ``clock_hz``
-  in between, so consumers with ``use_sim_time`` follow the bag; a recorded ``/clock`` topic is not replayed
-  then (``clock_hz=0`` disables the generated clock and replays the recorded one).
+* ``/clock`` (rosgraph_msgs/Clock) is generated at ``clock_hz`` of bag time (default 100 Hz, like
+  ``ros2 bag play --clock 100``): ticks at t_0, t_0 + 1/clock_hz, ... each published before the messages at or
+  after its time, so consumers with ``use_sim_time`` follow the bag; a recorded ``/clock`` topic is not
+  replayed then (``clock_hz=0`` disables the generated clock and replays the recorded one).
 * ``loop``: start again at the end (bag time restarts, consumers see /clock jump back).
 * ``topics``: globs (``nao_logger.selection``).
 * ``wait_for_subscribers_s``: before the first message wait (up to that long) until every data topic has a
@@ -40,7 +41,8 @@ def paced(items: Iterable[tuple[str, int, bytes]], rate: float, *, clock_hz: flo
           ) -> Iterator[tuple[str, int, bytes | None]]:
     """Yield (topic, t_ns, data) at their wall times; interleaves (CLOCK, t_ns, None) ticks.
 
-    A tick precedes every message; between messages a tick follows every ``1/clock_hz`` of bag time."""
+    Ticks are at t_0 + k / clock_hz (bag time) only, never per message: every tick <= t is yielded before
+    a message at t."""
     if not rate > 0:
         raise ReplayError(f'rate must be > 0, got {rate}')
     w0 = now()
@@ -51,14 +53,11 @@ def paced(items: Iterable[tuple[str, int, bytes]], rate: float, *, clock_hz: flo
         if t0 is None:
             t0, next_tick = t_ns, t_ns
         if tick_ns:
-            while next_tick < t_ns:
+            while next_tick <= t_ns:
                 _wait(w0 + (next_tick - t0) / 1e9 / rate, sleep, now)
                 yield CLOCK, next_tick, None
                 next_tick += tick_ns
         _wait(w0 + (t_ns - t0) / 1e9 / rate, sleep, now)
-        if tick_ns:
-            yield CLOCK, t_ns, None
-            next_tick = max(next_tick, t_ns + tick_ns)
         yield topic, t_ns, data
 
 
@@ -98,13 +97,15 @@ def replay(path, *, rate: float = 1.0, topics: Sequence[str] | None = None, loop
     from nao_logger.logger_node import message_class
     RCLError = rclpy_implementation.RCLError
 
+    from rosbags.interfaces import QosDurability
     info, items = bag_items(path, topics, skip_clock=clock_hz > 0)
     own = node is None
     if own:
         node = rclpy.create_node('nao_bag_replay')
     pubs = {}
     for topic, (msgtype, offered) in info.items():
-        latched = bool(offered) and all(int(q.durability) == 1 for q in offered)
+        # rosbags' QoS policies are Enums (no int()): compare members
+        latched = bool(offered) and all(q.durability == QosDurability.TRANSIENT_LOCAL for q in offered)
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
         pubs[topic] = node.create_publisher(message_class(msgtype), topic, qos)

@@ -16,7 +16,8 @@ class SelectionError(ValueError):
     """A pattern is empty or selects nothing where something was required."""
 
 
-def _norm(pattern: str) -> str:
+def normalize_pattern(pattern: str) -> str:
+    """Pattern with a leading slash (``joint_states`` -> ``/joint_states``); SelectionError if empty."""
     pattern = pattern.strip()
     if not pattern:
         raise SelectionError('empty topic pattern')
@@ -32,8 +33,8 @@ class TopicSelection:
 
     @classmethod
     def from_lists(cls, include: Iterable[str] | None, exclude: Iterable[str] | None = None) -> 'TopicSelection':
-        inc = tuple(_norm(p) for p in (include or []) if p.strip()) or ('*',)
-        exc = tuple(_norm(p) for p in (exclude or []) if p.strip())
+        inc = tuple(normalize_pattern(p) for p in (include or []) if p.strip()) or ('*',)
+        exc = tuple(normalize_pattern(p) for p in (exclude or []) if p.strip())
         return cls(inc, exc)
 
     def matches(self, topic: str) -> bool:

@@ -11,6 +11,11 @@ full-graph run on a loaded 2-core machine: up to 0.35 s sim time, batches with e
 header stamps are the sim time of the cycle. A zero stamp (publisher left it unset), a stamp more than
 ``max_offset`` away from the receive time (another time base, e.g. wall-stamped /rosout in a sim-time bag)
 or a too short buffer falls back to the receive time, so no message is ever rejected.
+
+No time yet: on sim time the node clock reads 0 until the first /clock arrives. A message received then
+is not stamped 0 (that put 531 messages 6.8 s before the rest and made ``starting_time`` 0): the stamper
+returns None and the logger holds the message until the clock runs, then stamps it by the same rule
+(header stamp if it is within ``max_offset`` of the clock, else the clock).
 """
 from __future__ import annotations
 
@@ -47,18 +52,20 @@ def stamp_ns(data: bytes) -> int:
 
 
 def make_stamper(use_header: bool, receive_ns: Callable[[], int],
-                 max_offset_ns: int = 10_000_000_000) -> Callable[[bytes], int]:
-    """Function CDR bytes -> bag time [ns] for one topic.
+                 max_offset_ns: int = 10_000_000_000) -> Callable[[bytes], int | None]:
+    """Function CDR bytes -> bag time [ns] for one topic; None while the clock reads 0 (hold the message).
 
     The header stamp is used only if ``|stamp - receive| <= max_offset_ns``: a message stamped in another time
     base (e.g. /rosout in wall time while the logger runs on sim time) gets the receive time instead, so one
     bag never mixes time bases.
     """
     if not use_header:
-        return lambda data: receive_ns()
+        return lambda data: receive_ns() or None
 
-    def stamp(data: bytes) -> int:
-        t = stamp_ns(data)
+    def stamp(data: bytes) -> int | None:
         now = receive_ns()
+        if not now:
+            return None
+        t = stamp_ns(data)
         return t if t and abs(t - now) <= max_offset_ns else now
     return stamp

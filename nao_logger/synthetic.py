@@ -100,7 +100,7 @@ def serialize(msg, msgtype: str) -> bytes:
 
 def write_bag(output_dir: str | Path, messages: list[tuple[str, str, int, object]], **kwargs) -> Path:
     """Write (topic, msgtype, t_ns, message) into a new bag under ``output_dir``; returns the bag path."""
-    rec = Recorder(output_dir, segment_duration_s=kwargs.pop('segment_duration_s', 3600.0), **kwargs)
+    rec = Recorder(output_dir, **kwargs)
     ids = {}
     for topic, msgtype, _t_ns, _m in messages:
         if topic not in ids:

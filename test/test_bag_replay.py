@@ -29,8 +29,8 @@ def test_paced_schedule_with_fake_clock():
     data = [(topic, t) for topic, t, d in out if d is not None]
     assert data == [('/a', 1_000_000_000), ('/a', 1_030_000_000), ('/b', 1_100_000_000)]
     ticks = [t for topic, t, d in out if topic == CLOCK]
-    assert ticks == [1_000_000_000, 1_030_000_000, 1_080_000_000, 1_100_000_000]   # per message + 20 Hz
-    assert waits == [0.015, 0.04, 0.05]            # bag offsets / rate 2
+    assert ticks == [1_000_000_000, 1_050_000_000, 1_100_000_000]   # 20 Hz of bag time, none per message
+    assert waits == [0.015, 0.025, 0.05]           # bag offsets / rate 2
     assert wall_offsets([0, 10**9, 3 * 10**9], 4.0) == [0.0, 0.25, 0.75]
     with pytest.raises(ReplayError):
         wall_offsets([0], 0.0)

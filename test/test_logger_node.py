@@ -1,4 +1,4 @@
-"""The nao_logger node as a real process: discovery, recording, services, sim time, SIGTERM, SIGKILL, bad paths."""
+"""The nao_logger node as a real process: discovery, recording, services, sim time, /tf, replay, SIGTERM, SIGKILL."""
 from __future__ import annotations
 
 import random
@@ -10,6 +10,10 @@ import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+import numpy as np
+import yaml
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
@@ -70,16 +74,28 @@ def _messages(bag: Path):
         return [(c.topic, t, reader.deserialize(raw, c.msgtype), c.digest) for c, t, raw in reader.messages()]
 
 
+def _file_counts(bag: Path, topic: str) -> list[int]:
+    """Messages of ``topic`` per MCAP file (mcap's own reader, file by file)."""
+    out = []
+    for path in sorted(bag.glob('*.mcap'), key=lambda p: int(p.stem.rsplit('_', 1)[1])):
+        with open(path, 'rb') as stream:
+            out.append(sum(1 for _s, ch, _m in make_reader(stream).iter_messages() if ch.topic == topic))
+    return out
+
+
 @pytest.mark.parametrize('mode', ['poll', 'executor'])
 def test_records_services_sim_time_and_sigterm(ros, mode):
     node, ex, launch, tmp = ros
     out = tmp / 'bags'
-    proc = launch(f'receive_mode:={mode}', f'output_dir:={out}', 'segment_duration_s:=0.2', 'discovery_period_s:=0.1',
+    proc = launch(f'receive_mode:={mode}', f'output_dir:={out}', 'flush_period_s:=0.2', 'discovery_period_s:=0.1',
                   'use_sim_time:=true', "exclude:=['/rosout','/parameter_events','/clock']")
     clock = node.create_publisher(Clock, '/clock', QOS)
     js = node.create_publisher(JointState, '/joint_states', QOS)
     imu = node.create_publisher(Imu, '/imu', QOS)
     _wait_subscribed(ex, [clock, js, imu])
+    for _ in range(3):                  # before the first /clock: held, then stamped on the sim clock (not 0)
+        imu.publish(Imu())
+    time.sleep(0.3)
     t_sim = Clock()
     t_sim.clock.sec = 1000
     clock.publish(t_sim)
@@ -92,7 +108,7 @@ def test_records_services_sim_time_and_sigterm(ros, mode):
             js.publish(m)
             imu.publish(Imu())
             time.sleep(0.005)
-    for _ in range(30):                 # warm-up: DDS matching completes on both sides (goes to bag 0)
+    for _ in range(30):                 # warm-up: DDS matching completes on both sides (goes to file 0)
         js.publish(JointState(name=['LKneePitch', 'RKneePitch'], position=[-1.0, -1.0]))
         time.sleep(0.01)
     time.sleep(0.3)
@@ -113,28 +129,63 @@ def test_records_services_sim_time_and_sigterm(ros, mode):
     hash_js = str(node.get_publishers_info_by_topic('/joint_states')[0].topic_type_hash)
     assert T.stop(proc, signal.SIGTERM) == 0                        # SIGTERM closes the bag cleanly
     bags = _bags(out)
-    assert len(bags) == 4
-    msgs = [_messages(b) for b in bags[1:]]
-    positions = [m[2].position[0] for bag in msgs for m in bag if m[0] == '/joint_states']
+    assert len(bags) == 2                                           # split = next file of the same bag
+    assert sorted(p.name for p in bags[0].glob('*.mcap')) == [f'{bags[0].name}_{k}.mcap' for k in range(3)]
+    assert _file_counts(bags[0], '/imu') == [3, 50, 20] and _file_counts(bags[1], '/imu') == [5]
+    msgs = [_messages(b) for b in bags]
+    positions = [m[2].position[0] for bag in msgs for m in bag if m[0] == '/joint_states' and m[2].position[0] >= 0]
     assert positions == [float(i) for i in range(75)]             # nothing lost, order kept, split exact
-    assert [sum(1 for m in bag if m[0] == '/imu') for bag in msgs] == [50, 20, 5]
-    # bag time: header stamp where set (JointState), else receive time on the sim clock (Imu() has stamp 0)
-    assert [m[1] for bag in msgs for m in bag if m[0] == '/joint_states'] == \
+    # bag time: header stamp where set (JointState), else the sim clock (Imu() has stamp 0); never 0
+    assert [m[1] for bag in msgs for m in bag if m[0] == '/joint_states' and m[2].position[0] >= 0] == \
         [1005 * 10**9 + i * 10**7 for i in range(75)]
     assert all(1000e9 <= m[1] < 1001e9 for bag in msgs for m in bag if m[0] == '/imu')
+    assert all(m[1] >= 1000e9 for bag in msgs for m in bag)
     assert {m[3] for bag in msgs for m in bag if m[0] == '/joint_states'} == {hash_js}
     assert not any(m[0] == '/clock' for bag in msgs for m in bag)      # excluded by glob
-    with AnyReader([bags[1]]) as reader:                                # publishers' QoS kept for replay tools
+    with AnyReader([bags[0]]) as reader:                                # publishers' QoS kept for replay tools
         (conn,) = [c for c in reader.connections if c.topic == '/joint_states']
         assert conn.ext.offered_qos_profiles[0].reliability.name == 'RELIABLE'
         assert conn.ext.offered_qos_profiles[0].durability.name == 'VOLATILE'
+    # the robot for 3D viewers: /robot_description + /tf_static once, /tf every 20 ms of bag time
+    tf = [m for m in msgs[0] if m[0] == '/tf']
+    assert [m[0] for m in msgs[0]].count('/robot_description') == 1 and '<robot' in \
+        next(m[2].data for m in msgs[0] if m[0] == '/robot_description')
+    stamps = [m[1] for m in tf if m[1] >= 1005e9]
+    assert np.allclose(np.diff(stamps), 0.02e9)
+    knee = [t for t in tf[-1][2].transforms if t.child_frame_id == 'LTibia']
+    assert len(knee) == 1 and knee[0].header.frame_id == 'LThigh'
+    # a decoder we did not write (mcap-ros2-support) reads every message of the real logger's files
+    for path in bags[0].glob('*.mcap'):
+        with open(path, 'rb') as stream:
+            n = sum(1 for _ in make_reader(stream, decoder_factories=[DecoderFactory()]).iter_decoded_messages())
+        assert n == yaml.safe_load((bags[0] / 'metadata.yaml').read_text())['rosbag2_bagfile_information'][
+            'files'][int(path.stem.rsplit('_', 1)[1])]['message_count']
+    # replay of this real bag (offered QoS profiles present) republishes it with /clock at 100 Hz
+    got, clocks = [], []
+    node.create_subscription(JointState, '/joint_states', lambda m: got.append(m.position[0]), QOS)
+    node.create_subscription(Clock, '/clock', lambda m: clocks.append(m.clock.sec + m.clock.nanosec * 1e-9), QOS)
+    rp = T.start(T.console_script('nao_bag') + ['replay', str(bags[0]), '--topics', '/joint_states',
+                                               '--wait-for-subscribers', '20'], T.ros_env(tmp / 'log2', _domain(node)),
+                 tmp / 'replay.log')
+    T.wait_until(lambda: rp.poll() is not None, 40.0, step=lambda: ex.spin_once(timeout_sec=0.02))
+    for _ in range(30):
+        ex.spin_once(timeout_sec=0.01)
+    assert T.stop(rp) == 0, (tmp / 'replay.log').read_text()
+    assert [g for g in got if g >= 0] == [float(i) for i in range(70)]
+    span = clocks[-1] - clocks[0]
+    assert len(clocks) == pytest.approx(span * 100 + 1, abs=2)          # 100 Hz of bag time, not per message
+
+
+def _domain(node) -> int:
+    return node.context.get_domain_id()
 
 
 def test_sigkill_loses_at_most_the_last_second(ros):
     node, ex, launch, tmp = ros
     out = tmp / 'bags'
-    # 0.5 s segments: the claim 'at most the last second is lost' then holds with margin on a loaded machine
-    proc = launch(f'output_dir:={out}', 'segment_duration_s:=0.5', 'discovery_period_s:=0.1', "topics:=['/count']")
+    # default flush period (1 s); a requested topic nobody publishes is reported
+    proc = launch(f'output_dir:={out}', 'discovery_period_s:=0.1', 'topic_timeout_s:=1.0',
+                  "topics:=['/count','/nobody']")
     pub = node.create_publisher(Float64, '/count', QOS)
     _wait_subscribed(ex, [pub])
     # warm-up (negative values): DDS matching complete before counting. 0.3 s was not always
@@ -154,6 +205,7 @@ def test_sigkill_loses_at_most_the_last_second(ros):
     proc.send_signal(signal.SIGKILL)
     proc.wait(10)
     (bag,) = _bags(out)
+    assert '/nobody not seen 1 s after the start' in (tmp / 'logger.log').read_text()
     got = [m[2].data for m in _messages(bag) if m[2].data >= 0]   # readable without any repair
     assert got == [float(k) for k in range(len(got))]  # a gap-free prefix
     lost_s = t_kill - sent[len(got)] if len(got) < len(sent) else 0.0

@@ -30,3 +30,14 @@ def test_big_endian_zero_and_short_fall_back():
     assert make_stamper(True, lambda: 4_000_000_000)(five_s) == 5_000_000_000
     # another time base (wall-stamped /rosout in a sim-time bag): receive time instead
     assert make_stamper(True, lambda: 20_000_000_000, max_offset_ns=10**10)(five_s) == 20_000_000_000
+
+
+def test_no_clock_yet_means_hold_not_zero():
+    """Before the first /clock the node clock reads 0: the stamper says 'hold' (None) instead of stamping 0."""
+    five_s = b'\x00\x01\x00\x00\x05\x00\x00\x00\x00\x00\x00\x00'
+    clock = [0]
+    header = make_stamper(True, lambda: clock[0])
+    receive = make_stamper(False, lambda: clock[0])
+    assert header(five_s) is None and receive(b'\x00\x01\x00\x00') is None
+    clock[0] = 4_900_000_000
+    assert header(five_s) == 5_000_000_000 and receive(b'\x00\x01\x00\x00') == 4_900_000_000
