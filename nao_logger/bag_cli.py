@@ -87,8 +87,8 @@ def _cmd_repair(a) -> int:
     from nao_logger.repair import repair
     r = repair(a.bag, dry_run=a.dry_run)
     print(f'{r.bag}: {len(r.files)} files, {r.messages} messages'
+          + ''.join(f'; {name}: truncated, salvaged {n} messages' for name, n in r.salvaged.items())
           + (f'; corrupt: {r.corrupt}' if r.corrupt else '')
-          + (f'; removed unfinished: {r.removed_open}' if r.removed_open else '')
           + (' (dry run)' if a.dry_run else ''))
     return 0
 
@@ -143,7 +143,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument('--before', type=float, default=2.0, help='window before a push [s]')
     s.add_argument('--after', type=float, default=4.0, help='window after a push [s]')
     s.set_defaults(func=_cmd_analyze)
-    s = sub.add_parser('repair', help='rebuild metadata.yaml from the MCAP files present')
+    s = sub.add_parser('repair', help='reindex: salvage truncated MCAP files, rebuild summaries and metadata.yaml')
     s.add_argument('bag')
     s.add_argument('--dry-run', action='store_true')
     s.set_defaults(func=_cmd_repair)

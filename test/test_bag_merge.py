@@ -12,16 +12,13 @@ from nao_logger.synthetic import TS, serialize
 
 
 def test_merge_segments(tmp_path, capsys):
-    rec = Recorder(tmp_path / 'bags', segment_duration_s=0.03)
+    rec = Recorder(tmp_path / 'bags', max_bag_duration_s=5e-6)     # bag time 0..29 us: several files
     a = rec.add_topic('/a', 'std_msgs/msg/Float64')
     b = rec.add_topic('/b', 'std_msgs/msg/Int8')
     bag = rec.start()
     for i in range(30):
         rec.push(a, i * 1000, serialize(TS.types['std_msgs/msg/Float64'](data=float(i)), 'std_msgs/msg/Float64'))
         rec.push(b, i * 1000 + 1, serialize(TS.types['std_msgs/msg/Int8'](data=i), 'std_msgs/msg/Int8'))
-        if i % 10 == 0:
-            rec.flush()
-            time.sleep(0.05)
     rec.stop()
     rec.close()
     assert len(list(bag.glob('*.mcap'))) >= 3

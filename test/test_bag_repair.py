@@ -1,12 +1,14 @@
-"""nao_bag repair: metadata rebuilt from the files present; corrupt files set aside, never deleted."""
+"""nao_bag repair (reindex): metadata rebuilt from the files present, truncated files salvaged chunk by chunk."""
 from __future__ import annotations
 
 import pytest
+from mcap.reader import make_reader
 from rosbags.highlevel import AnyReader
 
 from nao_logger.bag_cli import main
 from nao_logger.repair import RepairError, repair
 from nao_logger.synthetic import TS, write_bag
+from nao_logger.mcap_file import McapFile
 
 
 def _count(bag):
@@ -36,3 +38,55 @@ def test_nothing_readable(tmp_path):
     (tmp_path / 'b').mkdir()
     with pytest.raises(RepairError, match='no readable MCAP'):
         repair(tmp_path / 'b')
+
+
+def test_truncated_file_keeps_every_complete_chunk_and_type_hashes(tmp_path, capsys):
+    """A file cut inside its last chunk (the writer killed during a write): every earlier chunk comes back."""
+    F = TS.types['std_msgs/msg/Float64']
+    bag = write_bag(tmp_path, [('/x', 'std_msgs/msg/Float64', 10**9 + i * 10**7, F(data=float(i)))
+                               for i in range(300)], chunk_size_kb=1)      # ~1 KiB chunks: 300 msgs in many
+    path = next(bag.glob('*.mcap'))
+    size = path.stat().st_size
+    data = path.read_bytes()
+    with open(path, 'rb') as stream:
+        chunks = make_reader(stream).get_summary().chunk_indexes
+    assert len(chunks) > 10
+    path.write_bytes(data[:chunks[-1].chunk_start_offset + 30])      # cut 30 bytes into the last chunk
+    (bag / 'metadata.yaml').unlink()
+    assert main(['repair', str(bag)]) == 0
+    out = capsys.readouterr().out
+    assert 'salvaged' in out
+    n = _count(bag)
+    assert 250 < n < 300 and path.stat().st_size < size
+    with AnyReader([bag]) as r:
+        got = [r.deserialize(raw, c.msgtype).data for c, _t, raw in r.messages()]
+        assert got == [float(i) for i in range(n)]                      # a gap-free prefix, in order
+        (conn,) = r.connections
+        assert conn.digest == TS.hash_rihs01('std_msgs/msg/Float64')    # the type hash is kept, not blanked
+    assert (bag / (path.name + '.truncated')).exists()
+    meta = (bag / 'metadata.yaml').read_text()
+    assert f'message_count: {n}' in meta and TS.hash_rihs01('std_msgs/msg/Float64') in meta
+
+
+def test_file_is_complete_after_every_flush(tmp_path):
+    """What a SIGKILL between two writes leaves: a complete file holding every flushed chunk."""
+    f = McapFile(tmp_path / 'a.mcap')
+    sid = f.add_schema('std_msgs/msg/Float64', 'ros2msg', b'float64 data')
+    cid = f.add_channel('/x', 'cdr', sid, {'offered_qos_profiles': '[]', 'topic_type_hash': 'RIHS01_x'})
+    for k in range(5):
+        f.add_message(cid, 1000 + k, bytes(TS.serialize_cdr(F64(k), 'std_msgs/msg/Float64')))
+        f.flush()
+        snapshot = tmp_path / f'snap{k}.mcap'
+        snapshot.write_bytes((tmp_path / 'a.mcap').read_bytes())    # the file as a crash would leave it
+        with open(snapshot, 'rb') as stream:
+            reader = make_reader(stream)
+            assert reader.get_summary().statistics.message_count == k + 1
+            assert [m.log_time for _s, _c, m in reader.iter_messages()] == [1000 + i for i in range(k + 1)]
+    f.add_message(cid, 2000, bytes(TS.serialize_cdr(F64(9), 'std_msgs/msg/Float64')))   # open chunk: not on disk
+    with open(tmp_path / 'a.mcap', 'rb') as stream:
+        assert make_reader(stream).get_summary().statistics.message_count == 5
+    f.close()
+
+
+def F64(x):
+    return TS.types['std_msgs/msg/Float64'](data=float(x))

@@ -25,11 +25,11 @@ def test_require_reports_unmatched_pattern():
         TopicSelection.from_lists(['/imu', '/nope']).require(TOPICS)
     assert TopicSelection.from_lists([' ', '']).include == ('*',)      # blank patterns = record all
     with pytest.raises(SelectionError, match='empty topic pattern'):
-        TopicSelection.from_lists(['/imu']).matches('/imu') and _norm('  ')
+        TopicSelection.from_lists(['/imu']).matches('/imu') and normalize_pattern('  ')
 
 
-def _norm(p):
-    from nao_logger.selection import _norm as norm
+def normalize_pattern(p):
+    from nao_logger.selection import normalize_pattern as norm
     return norm(p)
 
 

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 from mcap.reader import make_reader
 from rclpy.serialization import deserialize_message
 from rosbags.highlevel import AnyReader
@@ -51,11 +52,11 @@ def test_round_trip_every_graph_type(tmp_path):
     assert all(n[2] == 'ros2msg' for n in names)
     assert names[3][1] == 'trajectory_msgs/msg/JointTrajectory' and names[3][3] == 1_250_000_003
     meta = (bag / 'metadata.yaml').read_text()
-    assert 'storage_identifier: mcap' in meta and 'version: 8' in meta and 'message_count: 15' in meta
+    assert 'storage_identifier: mcap' in meta and 'version: 9' in meta and 'message_count: 15' in meta
 
 
-def test_segments_rotate_and_chunks_are_zstd(tmp_path):
-    rec = R.Recorder(tmp_path, segment_duration_s=0.05)
+def test_one_file_flushed_every_period_and_chunks_are_zstd(tmp_path):
+    rec = R.Recorder(tmp_path, flush_period_s=0.05)
     tid = rec.add_topic('/x', 'std_msgs/msg/Float64')
     bag = rec.start()
     F = TS.types['std_msgs/msg/Float64']
@@ -67,40 +68,38 @@ def test_segments_rotate_and_chunks_are_zstd(tmp_path):
     stats = rec.stop()
     rec.close()
     files = sorted(bag.glob('*.mcap'))
-    assert stats.written == 40 and stats.dropped == 0 and len(files) == stats.files >= 4
+    assert stats.written == 40 and stats.dropped == 0 and len(files) == stats.files == 1     # no split by default
     assert files[0].name == f'{bag.name}_0.mcap'
     with open(files[0], 'rb') as stream:
         chunks = list(make_reader(stream).get_summary().chunk_indexes)
-    assert chunks and all(c.compression == 'zstd' for c in chunks)
+    assert len(chunks) >= 4 and all(c.compression == 'zstd' for c in chunks)          # one chunk per flush
     values = [TS.deserialize_cdr(raw, 'std_msgs/msg/Float64').data for _, _, _, raw, _ in _read_all(bag)]
     assert values == [float(i) for i in range(40)]
 
 
-def test_abandoned_recorder_keeps_closed_segments(tmp_path):
-    """What a SIGKILL leaves: closed segments listed in metadata.yaml, the open one in a hidden dir."""
-    rec = R.Recorder(tmp_path, segment_duration_s=0.05)
+def test_abandoned_recorder_leaves_a_readable_bag(tmp_path):
+    """What a SIGKILL leaves: every flushed chunk readable without repair, metadata.yaml up to date."""
+    rec = R.Recorder(tmp_path, flush_period_s=0.05)
     tid = rec.add_topic('/x', 'std_msgs/msg/Float64')
     bag = rec.start()
     F = TS.types['std_msgs/msg/Float64']
     for i in range(20):
         rec.push(tid, i, serialize(F(data=float(i)), 'std_msgs/msg/Float64'))
     rec.flush()
-    time.sleep(0.15)       # first segment closed by the worker
-    rec.push(tid, 20, serialize(F(data=20.0), 'std_msgs/msg/Float64'))
-    rec.flush()
-    # simulate the kill: no stop(), the writer of segment 1 never closes
+    time.sleep(0.15)       # flushed by the worker
+    # simulate the kill: the worker stops, the message after the flush stays in memory
     rec._stop_worker = True
     rec._worker.join(2)
+    rec._recording = False
     assert len(_read_all(bag)) == 20
-    assert list(bag.glob('.open_*'))
+    assert 'message_count: 20' in (bag / 'metadata.yaml').read_text()
     report = repair(bag)
-    assert report.messages == 20 and report.removed_open and not list(bag.glob('.open_*'))
-    assert len(_read_all(bag)) == 20
+    assert report.messages == 20 and not report.salvaged
 
 
 def test_write_error_keeps_bag_readable_and_recorder_alive(tmp_path, monkeypatch):
     errors = []
-    rec = R.Recorder(tmp_path, segment_duration_s=0.05, on_error=errors.append)
+    rec = R.Recorder(tmp_path, flush_period_s=0.05, on_error=errors.append)
     rec.ERROR_BACKOFF_S = 0.2
     tid = rec.add_topic('/x', 'std_msgs/msg/Float64')
     bag = rec.start()
@@ -110,18 +109,18 @@ def test_write_error_keeps_bag_readable_and_recorder_alive(tmp_path, monkeypatch
         rec.push(tid, i, data)
     rec.flush()
     time.sleep(0.15)
-    real_write = R._Segment.write
+    real_write = R._File.write
 
     def disk_full(self, *a):
         raise OSError(errno.ENOSPC, 'No space left on device')
-    monkeypatch.setattr(R._Segment, 'write', disk_full)
+    monkeypatch.setattr(R._File, 'write', disk_full)
     for i in range(5, 10):
         rec.push(tid, i, data)
     rec.flush()
     time.sleep(0.1)
     assert len(errors) == 1 and 'No space left' in errors[0]   # one log line, not one per message
-    assert len(_read_all(bag)) == 5                      # what was closed stays readable
-    monkeypatch.setattr(R._Segment, 'write', real_write)  # disk space back: recording continues
+    assert len(_read_all(bag)) == 5                      # what was flushed stays readable
+    monkeypatch.setattr(R._File, 'write', real_write)     # disk space back: recording continues
     time.sleep(0.25)                                      # after the back-off
     for i in range(10, 13):
         rec.push(tid, i, data)
@@ -150,26 +149,40 @@ def test_unknown_type_and_double_start(tmp_path):
     with pytest.raises(R.RecorderError, match='already recording'):
         rec.start()
     first = rec.bag_path
-    second = rec.split()
-    assert second != first and second.parent == first.parent
+    assert rec.split() == first                 # split = next file of the same bag (rosbag2)
     rec.close()
     with pytest.raises(R.RecorderError, match='not recording'):
         rec.stop()
 
 
-def test_split_by_duration_creates_new_bag(tmp_path):
-    rec = R.Recorder(tmp_path, segment_duration_s=0.02, split_duration_s=0.1)
+def test_split_by_bag_time_and_size_make_files_of_one_bag(tmp_path):
+    rec = R.Recorder(tmp_path, max_bag_duration_s=0.1)
     tid = rec.add_topic('/x', 'std_msgs/msg/Int8')
-    rec.start()
+    bag = rec.start()
     I8 = TS.types['std_msgs/msg/Int8']
-    for i in range(30):
-        rec.push(tid, i, serialize(I8(data=i % 100), 'std_msgs/msg/Int8'))
-        time.sleep(0.01)
+    for i in range(30):                                      # 0.29 s of bag time
+        rec.push(tid, i * 10_000_000, serialize(I8(data=i % 100), 'std_msgs/msg/Int8'))
     rec.stop()
     rec.close()
-    bags = sorted(p for p in tmp_path.iterdir() if p.is_dir())
-    assert len(bags) >= 2
-    assert sum(len(_read_all(b)) for b in bags) == 30
+    assert [p.name for p in tmp_path.iterdir()] == [bag.name]
+    files = sorted(bag.glob('*.mcap'))
+    assert len(files) == 3            # rosbag2's rule: split when t - file start > 0.1 s: [0, 0.1], [0.11, 0.21], ...
+
+    meta = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    assert [f['message_count'] for f in meta['files']] == [11, 11, 8]
+    assert meta['relative_file_paths'] == [f.name for f in files]
+    assert len(_read_all(bag)) == 30
+    rec = R.Recorder(tmp_path / 'size', max_bag_size_mb=0.002, chunk_size_kb=1)
+    tid = rec.add_topic('/x', 'std_msgs/msg/Float64MultiArray')
+    bag = rec.start()
+    A = TS.types['std_msgs/msg/Float64MultiArray']
+    L = TS.types['std_msgs/msg/MultiArrayLayout']
+    for i in range(40):                                      # 40 x ~850 bytes
+        rec.push(tid, i, serialize(A(layout=L(dim=[], data_offset=0), data=np.full(100, float(i))),
+                                   'std_msgs/msg/Float64MultiArray'))
+    rec.stop()
+    rec.close()
+    assert len(list(bag.glob('*.mcap'))) >= 5 and len(_read_all(bag)) == 40
 
 
 def test_bag_name_is_utc_timestamp():
