@@ -34,6 +34,7 @@ setup(
             'nao_scenario = nao_walk.scenario.cli:main',
             'nao_logger = nao_logger.logger_node:main',
             'nao_bag = nao_logger.bag_cli:main',
+            'nao_foxglove = nao_logger.foxglove_live:main',
         ],
     },
 )

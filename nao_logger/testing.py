@@ -27,7 +27,8 @@ def ros_env(log_dir: str | Path, domain_id: int | None = None) -> dict[str, str]
 
 def console_script(name: str) -> list[str]:
     """Command running a console script of this package with the current interpreter."""
-    modules = {'nao_logger': 'nao_logger.logger_node', 'nao_bag': 'nao_logger.bag_cli'}
+    modules = {'nao_logger': 'nao_logger.logger_node', 'nao_bag': 'nao_logger.bag_cli',
+               'nao_foxglove': 'nao_logger.foxglove_live'}
     return [sys.executable, '-c', f'import sys; from {modules[name]} import main; sys.exit(main())']
 
 
