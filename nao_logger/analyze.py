@@ -16,6 +16,7 @@ functions, the figures) is :mod:`nao_logger.analyze_bag`.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -199,3 +200,56 @@ def window(t: np.ndarray, center: float, before_s: float, after_s: float) -> np.
     """Boolean mask of ``center - before_s <= t <= center + after_s``."""
     t = np.asarray(t, float)
     return (t >= center - before_s) & (t <= center + after_s)
+
+
+def walking_frame_poses(t: np.ndarray, support: np.ndarray, s_x: np.ndarray, s_y: np.ndarray,
+                        s_theta: np.ndarray) -> np.ndarray:
+    """Pose (x, y [m], yaw [rad]) of the current support-foot ground frame in the *walking frame*, per sample.
+
+    The walking frame is the ground frame of the first support foot, carried on by the steps taken: at a
+    switch from support a to b (both in +1/-1), the new support frame is the step the pendulum model planned
+    in the old frame just before the switch, ``(s_x, s_y, s_theta)`` of the last sample on a:
+
+        P_new = P_old ∘ (s_x, s_y, s_theta):  x += cos(yaw) s_x - sin(yaw) s_y,  y += sin(yaw) s_x + cos(yaw) s_y,
+        yaw += s_theta
+
+    Positions in a support frame then map to the walking frame without the jump of one step length at each
+    switch (thesis Figs. 8.4/8.6 plot the lateral motion this way).
+    """
+    support = np.asarray(support).astype(int)
+    out = np.zeros((len(support), 3))
+    x = y = yaw = 0.0
+    for k in range(len(support)):
+        if k and support[k] != support[k - 1] and support[k] in (1, -1) and support[k - 1] in (1, -1):
+            sx, sy, st = float(s_x[k - 1]), float(s_y[k - 1]), float(s_theta[k - 1])
+            x, y, yaw = x + math.cos(yaw) * sx - math.sin(yaw) * sy, y + math.sin(yaw) * sx + math.cos(yaw) * sy, \
+                yaw + st
+        out[k] = (x, y, yaw)
+    return out
+
+
+def to_walking_frame(t_pose: np.ndarray, poses: np.ndarray, t: np.ndarray, x: np.ndarray,
+                     y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Support-frame points (x, y) at times ``t`` in the walking frame, with the pose held from ``t_pose``."""
+    px, py, pyaw = (hold(t_pose, poses[:, i], t) for i in range(3))
+    c, s = np.cos(pyaw), np.sin(pyaw)
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    return px + c * x - s * y, py + s * x + c * y
+
+
+def mask_switches(t: np.ndarray, v: np.ndarray, switch_times, half_width_s: float = 0.03) -> np.ndarray:
+    """Copy of ``v`` with NaN within ``half_width_s`` of every support switch (filter re-initialisation
+    transients; the thesis' Fig. 8.10 compares the velocities inside the phases)."""
+    t, out = np.asarray(t, float), np.array(v, float)
+    for ts in switch_times:
+        out[np.abs(t - ts) <= half_width_s] = np.nan
+    return out
+
+
+def push_title(push: Push, t0: float) -> str:
+    """'lateral push 7 N x 0.10 s (0.70 N s, +y) at t = 12.00 s' from a detected push (t0 = scenario start)."""
+    j = np.asarray(push.impulse)
+    axis = 1 if push.direction == 'lateral' else 0
+    sign = '+' if push.peak_force[axis] > 0 else '-'
+    return (f'{push.direction} push {push.peak_n:.3g} N x {push.t_end - push.t_start:.2f} s '
+            f'({np.linalg.norm(j):.2f} N s, {sign}{"xy"[axis]}) at t = {push.t_start - t0:.2f} s')

@@ -17,11 +17,21 @@ topic                      fields read                                 used for
 /sim/ground_truth/fallen   data                                        falls
 =========================  ==========================================  ===========================================
 
-Figures (PNG in ``out_dir``): ``fig_8_4_lateral_push.png`` (CoM y and pendulum origin y around the first lateral
-push, whole bag if none), ``fig_8_6_frontal_push.png`` (x velocity, step length, CoM y, origin y around the first
-frontal push), ``fig_8_8_speed_tracking.png`` (measured vs commanded x velocity, step length, filtered x, torso
-tilt), ``fig_8_10_prediction.png`` (model-predicted vs measured x velocity). Summary: ``summary.json``.
-Times in figures: bag time [s] relative to the bag start.
+Figures (PNG in ``out_dir``), positions in the *walking frame* (the first support foot's ground frame carried
+on by the steps, :func:`nao_logger.analyze.walking_frame_poses`: no jump of one step length at a support switch):
+
+* ``fig_8_4_lateral_push.png``: lateral CoM y (filtered and, in simulation, true) and pendulum origin y around the
+  first lateral push (whole run if there is none), with the push force y; title from the push found.
+* ``fig_8_6_frontal_push.png``: only if a frontal push exists: CoM velocity x, step length s_x, CoM x and
+  origin x around it, push force x.
+* ``fig_8_8_speed_tracking.png``: measured vs commanded x velocity, step length and torso tilt.
+* ``fig_8_10_prediction.png``: model-predicted vs measured CoM velocity x; measured = central difference of
+  the walking-frame CoM x with ``SWITCH_MASK_S`` around each support switch left out (the filter's
+  re-initialisation transient), plus the true CoM velocity in simulation.
+
+Summary: ``summary.json``. Times: *scenario time* [s], t = 0 at the scenario start (``--t0`` or, for a bag in a
+``nao_scenario`` run directory, ``sim_start_s`` of its ``summary.json``; else the first /cmd_vel; else the bag
+start); ``t0_s`` in the summary is that start in bag time.
 """
 from __future__ import annotations
 
@@ -42,7 +52,8 @@ class AnalyzeError(ValueError):
 
 WANTED = {
     W.SUPPORT_FOOT: ['/walk/support_foot.data'],
-    W.LIPM: [f'{W.LIPM}.data[{n}]' for n in ('support', 'origin_y', 's_x', 'predicted_vx')],
+    W.LIPM: [f'{W.LIPM}.data[{n}]' for n in ('support', 'origin_x', 'origin_y', 's_x', 's_y', 's_theta',
+                                              'predicted_vx')],
     W.COM_STATE: [f'{W.COM_STATE}.pose.pose.position.x', f'{W.COM_STATE}.pose.pose.position.y',
                   f'{W.COM_STATE}.twist.twist.linear.x'],
     W.TORSO_TILT: [f'{W.TORSO_TILT}.data'],
@@ -87,16 +98,39 @@ def _get(data: dict, name: str):
     return (s.t_s, s.values) if s is not None else (None, None)
 
 
+SWITCH_MASK_S = 0.03     # measured velocity left out this close to a support switch [s]
+
+
+def scenario_start(bag: str | Path, d: dict, t0: float | None = None) -> tuple[float, str]:
+    """(scenario start in bag time [s], where it came from); see the module doc."""
+    if t0 is not None:
+        return float(t0), 'given'
+    summary = Path(bag).resolve().parent.parent / 'summary.json'
+    if Path(bag).resolve().parent.name == 'bag' and summary.exists():
+        try:
+            start = json.loads(summary.read_text(encoding='utf-8')).get('sim_start_s')
+        except (OSError, ValueError):
+            start = None
+        if start is not None:
+            return float(start), str(summary)
+    cmd = d.get(f'{W.CMD_VEL}.linear.x')
+    if cmd is not None and len(cmd.t_s):
+        return float(cmd.t_s[0]), f'first {W.CMD_VEL}'
+    starts = [s.t_s[0] for s in d.values() if len(s.t_s)]
+    return (float(min(starts)) if starts else 0.0), 'bag start'
+
+
 def analyze(bag: str | Path, out_dir: str | Path, *, push_threshold_n: float = 1.0,
-            before_s: float = 2.0, after_s: float = 4.0) -> dict:
+            before_s: float = 2.0, after_s: float = 4.0, t0_s: float | None = None) -> dict:
     """Write the figures and summary.json into ``out_dir``; returns the summary."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     d = load(bag)
     t_all = [s.t_s[0] for s in d.values() if len(s.t_s)]
-    t0 = min(t_all) if t_all else 0.0
     t1 = max(s.t_s[-1] for s in d.values() if len(s.t_s)) if t_all else 0.0
-    summary: dict = {'bag': str(bag), 'duration_s': float(t1 - t0), 'figures': [], 'missing': []}
+    t0, t0_source = scenario_start(bag, d, t0_s)
+    summary: dict = {'bag': str(bag), 't0_s': t0, 't0_source': t0_source, 'duration_s': float(t1 - t0),
+                     'figures': [], 'missing': []}
 
     t_sup, sup = _get(d, '/walk/support_foot.data')
     if t_sup is None:
@@ -111,7 +145,7 @@ def analyze(bag: str | Path, out_dir: str | Path, *, push_threshold_n: float = 1
         tp = d[f'{W.PUSH}.wrench.force.x'].t_s
         f = np.column_stack([d[f'{W.PUSH}.wrench.force.{a}'].values for a in 'xyz'])
         pushes = A.find_pushes(tp, f, push_threshold_n, push_durations(bag))
-    summary['pushes'] = [{'t_s': p.t_start - t0, 'duration_s': p.t_end - p.t_start, 'impulse_Ns': list(p.impulse),
+    summary['pushes'] = [{'t_s': p.t_start - t0, 'title': A.push_title(p, t0), 'duration_s': p.t_end - p.t_start, 'impulse_Ns': list(p.impulse),
                           'peak_N': p.peak_n, 'direction': p.direction,
                           'phase_durations': A.phases_around(phases, p.t_start)} for p in pushes]
 
@@ -138,55 +172,96 @@ def analyze(bag: str | Path, out_dir: str | Path, *, push_threshold_n: float = 1
         t, f = A.push_profile(pushes, axis, lo, hi)
         return series_of(label, t, f, 'N')
 
-    def fig(name, panels, title, center=None, marks=()):
-        panels = [[x for x in p if x is not None and len(x.t_s)] for p in panels]
-        if not any(panels):
+    def fig(name, panels, title, marks=(), ylabels=None):
+        keep = [(k, [x for x in p if x is not None and len(x.t_s)]) for k, p in enumerate(panels)]
+        keep = [(k, p) for k, p in keep if p]
+        if not keep:
             return
-        plot_panels(panels, out_dir / name, title=title, t0=t0, vlines=marks)
+        labels = [ylabels[k] for k, _p in keep] if ylabels else None
+        plot_panels([p for _k, p in keep], out_dir / name, title=title, t0=t0, vlines=marks, ylabels=labels)
         summary['figures'].append(name)
+
+    # walking frame: pose of each support frame from the steps the model planned (see analyze.walking_frame_poses)
+    lipm = {n: _get(d, f'{W.LIPM}.data[{n}]') for n in ('support', 'origin_x', 'origin_y', 's_x', 's_y',
+                                                         's_theta', 'predicted_vx')}
+    t_l = lipm['support'][0]
+    poses = A.walking_frame_poses(t_l, lipm['support'][1], lipm['s_x'][1], lipm['s_y'][1], lipm['s_theta'][1]) \
+        if t_l is not None and all(lipm[n][0] is not None for n in ('s_x', 's_y', 's_theta')) else None
+    t_c, cx = _get(d, f'{W.COM_STATE}.pose.pose.position.x')
+    cy = d[f'{W.COM_STATE}.pose.pose.position.y'].values if t_c is not None else None
+    walk = {}
+    if poses is not None and t_c is not None:
+        walk['com'] = (t_c, *A.to_walking_frame(t_l, poses, t_c, cx, cy))
+    if poses is not None and lipm['origin_y'][0] is not None:
+        ox = lipm['origin_x'][1] if lipm['origin_x'][0] is not None else np.zeros_like(lipm['origin_y'][1])
+        walk['origin'] = (t_l, *A.to_walking_frame(t_l, poses, t_l, ox, lipm['origin_y'][1]))
+
+    def ws(key, axis, label, center=None):
+        if key not in walk:
+            return None
+        t, v = walk[key][0], walk[key][1 + axis]
+        if center is not None:
+            m = A.window(t, center, before_s, after_s)
+            t, v = t[m], v[m]
+        return series_of(label, t, v, 'm')
+
+    def gt_y(label, center=None):
+        t, y = _get(d, f'{W.GT_COM}.point.y')
+        if t is None:
+            return None
+        if center is not None:
+            m = A.window(t, center, before_s, after_s)
+            t, y = t[m], y[m]
+        return series_of(label, t, y - y[0] if len(y) else y, 'm')
 
     marks = [p.t_start for p in pushes]
     lat = next((p for p in pushes if p.direction == 'lateral'), None)
     c = lat.t_start if lat else None
     fig('fig_8_4_lateral_push.png',
-        [[s(f'{W.COM_STATE}.pose.pose.position.y', 'CoM y (filtered, support frame)', 'm', c),
-          s(f'{W.LIPM}.data[origin_y]', 'pendulum origin y', 'm', c)],
-         [s(f'{W.GT_COM}.point.y', 'CoM y (ground truth, world)', 'm', c)],
-         [force(1, 'push force y', c)]],
-        'Fig. 8.4: lateral pendulum motion around a lateral push', marks=marks)
+        [[ws('com', 1, 'CoM y (filtered estimate, walking frame)', c),
+          ws('origin', 1, 'pendulum origin y (walking frame)', c),
+          gt_y('CoM y (simulation ground truth, world, from its start)', c)],
+         [force(1, 'push force y (world)', c)]],
+        'Fig. 8.4: lateral CoM and pendulum origin, ' + (A.push_title(lat, t0) if lat else 'no lateral push in this run'),
+        marks=marks, ylabels=['lateral position y [m]', 'force [N]'])
     fro = next((p for p in pushes if p.direction == 'frontal'), None)
-    c = fro.t_start if fro else None
-    fig('fig_8_6_frontal_push.png',
-        [[s(f'{W.COM_STATE}.twist.twist.linear.x', 'CoM velocity x', 'm/s', c),
-          s(f'{W.LIPM}.data[s_x]', 'step length s_x', 'm', c),
-          s(f'{W.COM_STATE}.pose.pose.position.y', 'CoM y (filtered)', 'm', c),
-          s(f'{W.LIPM}.data[origin_y]', 'pendulum origin y', 'm', c)],
-         [force(0, 'push force x', c)]],
-        'Fig. 8.6: sagittal motion around a frontal push', marks=marks)
+    if fro is not None:
+        c = fro.t_start
+        fig('fig_8_6_frontal_push.png',
+            [[s(f'{W.COM_STATE}.twist.twist.linear.x', 'CoM velocity x (filtered)', 'm/s', c)],
+             [s(f'{W.LIPM}.data[s_x]', 'planned step length s_x', 'm', c)],
+             [ws('com', 0, 'CoM x (walking frame)', c), ws('origin', 0, 'pendulum origin x (walking frame)', c)],
+             [force(0, 'push force x (world)', c)]],
+            'Fig. 8.6: sagittal motion, ' + A.push_title(fro, t0), marks=marks,
+            ylabels=['velocity [m/s]', 'step length [m]', 'position x [m]', 'force [N]'])
+    else:
+        summary['missing'].append('frontal push (fig_8_6 not drawn)')
     fig('fig_8_8_speed_tracking.png',
-        [[s(f'{W.COM_STATE}.twist.twist.linear.x', 'CoM velocity x', 'm/s'),
+        [[s(f'{W.COM_STATE}.twist.twist.linear.x', 'CoM velocity x (filtered)', 'm/s'),
           s(f'{W.CMD_VEL}.linear.x', 'commanded velocity x', 'm/s')],
-         [s(f'{W.LIPM}.data[s_x]', 'step length s_x', 'm'),
-          s(f'{W.COM_STATE}.pose.pose.position.x', 'CoM x (filtered)', 'm')],
+         [s(f'{W.LIPM}.data[s_x]', 'planned step length s_x', 'm')],
          [s(f'{W.TORSO_TILT}.data', 'additional torso tilt', 'rad')]],
-        'Fig. 8.8: speed tracking by torso tilt', marks=marks)
+        'Fig. 8.8: speed tracking by torso tilt', marks=marks,
+        ylabels=['velocity x [m/s]', 'step length [m]', 'tilt [rad]'])
     t_v, vx = _get(d, f'{W.COM_STATE}.twist.twist.linear.x')
-    t_c, vc = _get(d, f'{W.CMD_VEL}.linear.x')
-    if t_v is not None and t_c is not None:
-        summary['speed_tracking'] = A.error_stats(t_v, vx, t_c, vc)
-    t_p, vp = _get(d, f'{W.LIPM}.data[predicted_vx]')
-    t_px, px = _get(d, f'{W.COM_STATE}.pose.pose.position.x')
-    panel = [s(f'{W.LIPM}.data[predicted_vx]', 'model-predicted velocity x', 'm/s')]
-    if t_px is not None:
-        vmeas = A.phase_velocity(t_px, px, switches)
-        panel.append(series_of('measured velocity x (d/dt filtered CoM x)', t_px, vmeas, 'm/s'))
+    t_cmd, vc = _get(d, f'{W.CMD_VEL}.linear.x')
+    if t_v is not None and t_cmd is not None:
+        summary['speed_tracking'] = A.error_stats(t_v, vx, t_cmd, vc)
+    t_p, vp = lipm['predicted_vx']
+    panel = [s(f'{W.LIPM}.data[predicted_vx]', 'model-predicted CoM velocity x', 'm/s')]
+    if 'com' in walk:
+        tw, xw = walk['com'][0], walk['com'][1]
+        vmeas = A.mask_switches(tw, A.phase_velocity(tw, xw), switches, SWITCH_MASK_S)
+        panel.append(series_of(f'measured: d/dt CoM x (walking frame, +-{SWITCH_MASK_S * 1e3:.0f} ms at switches '
+                               'left out)', tw, vmeas, 'm/s'))
         if t_p is not None:
-            summary['prediction_vs_differentiated'] = A.error_stats(t_p, vp, t_px, vmeas)
-    panel.append(s(f'{W.GT_COM_VELOCITY}.vector.x', 'CoM velocity x (ground truth)', 'm/s'))
+            summary['prediction_vs_differentiated'] = A.error_stats(t_p, vp, tw, vmeas)
+    panel.append(s(f'{W.GT_COM_VELOCITY}.vector.x', 'CoM velocity x (simulation ground truth)', 'm/s'))
     t_g, vg = _get(d, f'{W.GT_COM_VELOCITY}.vector.x')
     if t_p is not None and t_g is not None:
         summary['prediction_vs_ground_truth'] = A.error_stats(t_p, vp, t_g, vg)
-    fig('fig_8_10_prediction.png', [panel], 'Fig. 8.10: pendulum velocity prediction vs measurement', marks=marks)
+    fig('fig_8_10_prediction.png', [panel], 'Fig. 8.10: pendulum-model velocity prediction vs measurement',
+        marks=marks, ylabels=['velocity x [m/s]'])
     (out_dir / 'summary.json').write_text(json.dumps(summary, indent=2, default=float), encoding='utf-8')
     return summary
 

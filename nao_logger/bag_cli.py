@@ -78,7 +78,8 @@ def _cmd_replay(a) -> int:
 
 def _cmd_analyze(a) -> int:
     from nao_logger.analyze_bag import analyze, format_summary
-    summary = analyze(a.bag, a.output, push_threshold_n=a.push_threshold, before_s=a.before, after_s=a.after)
+    summary = analyze(a.bag, a.output, push_threshold_n=a.push_threshold, before_s=a.before, after_s=a.after,
+                      t0_s=a.t0)
     print(format_summary(summary))
     return 0
 
@@ -142,6 +143,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument('--push-threshold', type=float, default=1.0, help='|F| above which a push is counted [N]')
     s.add_argument('--before', type=float, default=2.0, help='window before a push [s]')
     s.add_argument('--after', type=float, default=4.0, help='window after a push [s]')
+    s.add_argument('--t0', type=float, default=None,
+                   help='scenario start in bag time [s] (default: the run directory\'s summary.json, else first /cmd_vel)')
     s.set_defaults(func=_cmd_analyze)
     s = sub.add_parser('repair', help='reindex: salvage truncated MCAP files, rebuild summaries and metadata.yaml')
     s.add_argument('bag')
