@@ -253,3 +253,29 @@ def push_title(push: Push, t0: float) -> str:
     sign = '+' if push.peak_force[axis] > 0 else '-'
     return (f'{push.direction} push {push.peak_n:.3g} N x {push.t_end - push.t_start:.2f} s '
             f'({np.linalg.norm(j):.2f} N s, {sign}{"xy"[axis]}) at t = {push.t_start - t0:.2f} s')
+
+
+def to_walking_frame_by_side(t_pose: np.ndarray, support: np.ndarray, poses: np.ndarray, t: np.ndarray,
+                             side: np.ndarray, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Like :func:`to_walking_frame`, but each point is in the frame of the support foot ``side`` (+1/-1) that
+    its message names (e.g. /walk/com_state's ``header.frame_id``): the pose is the one of the nearest support
+    phase on that side, so a publisher that switches frames a cycle before or after /walk/lipm causes no jump.
+    Points with another side code use the pose held from ``t_pose``."""
+    t_pose, support, t = np.asarray(t_pose, float), np.asarray(support).astype(int), np.asarray(t, float)
+    px, py, pyaw = (hold(t_pose, poses[:, i], t) for i in range(3))
+    for code in (1, -1):
+        starts = np.flatnonzero((support == code) & np.r_[True, support[1:] != support[:-1]])
+        if not len(starts):
+            continue
+        ends = np.r_[[np.flatnonzero(support[s:] != code)[0] + s - 1 if np.any(support[s:] != code)
+                      else len(support) - 1 for s in starts]]
+        ts, te = t_pose[starts], t_pose[ends]
+        sel = np.flatnonzero(np.asarray(side) == code)
+        if not len(sel):
+            continue
+        dist = np.maximum(ts[None, :] - t[sel, None], 0) + np.maximum(t[sel, None] - te[None, :], 0)
+        k = starts[np.argmin(dist, axis=1)]
+        px[sel], py[sel], pyaw[sel] = poses[k, 0], poses[k, 1], poses[k, 2]
+    c, s = np.cos(pyaw), np.sin(pyaw)
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    return px + c * x - s * y, py + s * x + c * y

@@ -93,6 +93,16 @@ def push_durations(bag: str | Path) -> np.ndarray:
         return np.array([parse_push_duration(m.header.frame_id) for _t, _ts, m in iter_messages(reader, [W.PUSH])])
 
 
+SOLE_SIDE = {'l_sole': W.SUPPORT_LEFT, 'r_sole': W.SUPPORT_RIGHT}
+
+
+def com_frame_sides(bag: str | Path) -> np.ndarray:
+    """Per /walk/com_state message the support side its ``header.frame_id`` names (+1 l_sole, -1 r_sole, 0 other)."""
+    with open_bag(bag) as reader:
+        return np.array([SOLE_SIDE.get(m.header.frame_id, 0) for _t, _ts, m in iter_messages(reader, [W.COM_STATE])],
+                        dtype=int)
+
+
 def _get(data: dict, name: str):
     s = data.get(name)
     return (s.t_s, s.values) if s is not None else (None, None)
@@ -191,7 +201,11 @@ def analyze(bag: str | Path, out_dir: str | Path, *, push_threshold_n: float = 1
     cy = d[f'{W.COM_STATE}.pose.pose.position.y'].values if t_c is not None else None
     walk = {}
     if poses is not None and t_c is not None:
-        walk['com'] = (t_c, *A.to_walking_frame(t_l, poses, t_c, cx, cy))
+        side = com_frame_sides(bag)
+        if len(side) == len(t_c):
+            walk['com'] = (t_c, *A.to_walking_frame_by_side(t_l, lipm['support'][1], poses, t_c, side, cx, cy))
+        else:
+            walk['com'] = (t_c, *A.to_walking_frame(t_l, poses, t_c, cx, cy))
     if poses is not None and lipm['origin_y'][0] is not None:
         ox = lipm['origin_x'][1] if lipm['origin_x'][0] is not None else np.zeros_like(lipm['origin_y'][1])
         walk['origin'] = (t_l, *A.to_walking_frame(t_l, poses, t_l, ox, lipm['origin_y'][1]))
@@ -206,13 +220,18 @@ def analyze(bag: str | Path, out_dir: str | Path, *, push_threshold_n: float = 1
         return series_of(label, t, v, 'm')
 
     def gt_y(label, center=None):
+        """True CoM y (world axes), shifted to the estimate's walking-frame value at the bag's first sample."""
         t, y = _get(d, f'{W.GT_COM}.point.y')
-        if t is None:
+        if t is None or not len(y):
             return None
+        offset = -y[0]
+        if 'com' in walk:
+            est0 = A.hold(walk['com'][0], walk['com'][2], t[:1])[0]
+            offset += est0 if np.isfinite(est0) else 0.0
         if center is not None:
             m = A.window(t, center, before_s, after_s)
             t, y = t[m], y[m]
-        return series_of(label, t, y - y[0] if len(y) else y, 'm')
+        return series_of(label, t, y + offset, 'm')
 
     marks = [p.t_start for p in pushes]
     lat = next((p for p in pushes if p.direction == 'lateral'), None)
@@ -220,7 +239,7 @@ def analyze(bag: str | Path, out_dir: str | Path, *, push_threshold_n: float = 1
     fig('fig_8_4_lateral_push.png',
         [[ws('com', 1, 'CoM y (filtered estimate, walking frame)', c),
           ws('origin', 1, 'pendulum origin y (walking frame)', c),
-          gt_y('CoM y (simulation ground truth, world, from its start)', c)],
+          gt_y('CoM y (simulation ground truth, world axes, aligned at the start)', c)],
          [force(1, 'push force y (world)', c)]],
         'Fig. 8.4: lateral CoM and pendulum origin, ' + (A.push_title(lat, t0) if lat else 'no lateral push in this run'),
         marks=marks, ylabels=['lateral position y [m]', 'force [N]'])
@@ -248,19 +267,26 @@ def analyze(bag: str | Path, out_dir: str | Path, *, push_threshold_n: float = 1
     if t_v is not None and t_cmd is not None:
         summary['speed_tracking'] = A.error_stats(t_v, vx, t_cmd, vc)
     t_p, vp = lipm['predicted_vx']
-    panel = [s(f'{W.LIPM}.data[predicted_vx]', 'model-predicted CoM velocity x', 'm/s')]
+    # like the thesis: a few steps (4 s) around the first push, else around the middle of the walk
+    walking_t = t_cmd[vc > 0] if t_cmd is not None and np.any(vc > 0) else None
+    zc = pushes[0].t_start if pushes else (0.5 * (walking_t[0] + walking_t[-1]) if walking_t is not None
+                                           else 0.5 * (t0 + t1))
+    zoom = (before_s, after_s)
+    panel = [s(f'{W.LIPM}.data[predicted_vx]', 'model-predicted CoM velocity x', 'm/s', zc)]
     if 'com' in walk:
         tw, xw = walk['com'][0], walk['com'][1]
         vmeas = A.mask_switches(tw, A.phase_velocity(tw, xw), switches, SWITCH_MASK_S)
+        m = A.window(tw, zc, *zoom)
         panel.append(series_of(f'measured: d/dt CoM x (walking frame, +-{SWITCH_MASK_S * 1e3:.0f} ms at switches '
-                               'left out)', tw, vmeas, 'm/s'))
+                               'left out)', tw[m], vmeas[m], 'm/s'))
         if t_p is not None:
             summary['prediction_vs_differentiated'] = A.error_stats(t_p, vp, tw, vmeas)
-    panel.append(s(f'{W.GT_COM_VELOCITY}.vector.x', 'CoM velocity x (simulation ground truth)', 'm/s'))
+    panel.append(s(f'{W.GT_COM_VELOCITY}.vector.x', 'CoM velocity x (simulation ground truth)', 'm/s', zc))
     t_g, vg = _get(d, f'{W.GT_COM_VELOCITY}.vector.x')
     if t_p is not None and t_g is not None:
         summary['prediction_vs_ground_truth'] = A.error_stats(t_p, vp, t_g, vg)
-    fig('fig_8_10_prediction.png', [panel], 'Fig. 8.10: pendulum-model velocity prediction vs measurement',
+    fig('fig_8_10_prediction.png', [panel], 'Fig. 8.10: pendulum-model vs measured CoM velocity x, '
+        f't = {zc - t0 - zoom[0]:.1f} .. {zc - t0 + zoom[1]:.1f} s',
         marks=marks, ylabels=['velocity x [m/s]'])
     (out_dir / 'summary.json').write_text(json.dumps(summary, indent=2, default=float), encoding='utf-8')
     return summary

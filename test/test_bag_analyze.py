@@ -79,3 +79,36 @@ def test_analysis_functions():
     e = A.error_stats(t, 2 * t, t, t)
     assert e['rms_ratio'] == pytest.approx(2.0) and e['bias'] == pytest.approx(np.mean(t))
     assert A.mean_speed(t, 0.25 * t)['vx_mps'] == pytest.approx(0.25)
+
+
+def test_scenario_time_walking_frame_and_no_frontal_figure(tmp_path):
+    """A bag in a nao_scenario run directory: times from its summary.json; without a frontal push no Fig. 8.6."""
+    run = tmp_path / 'run'
+    bag = walking_bag(run / 'bag', duration_s=7.0, frontal_push_t_s=100.0)
+    (run / 'summary.json').write_text(json.dumps({'sim_start_s': 1.5}))
+    s = analyze(bag, tmp_path / 'out')
+    assert s['t0_s'] == 1.5 and s['t0_source'].endswith('summary.json')
+    (lat,) = s['pushes']
+    assert lat['t_s'] == pytest.approx(3.5)                            # bag time 5.0 s - start 1.5 s
+    assert lat['title'] == 'lateral push 20 N x 0.10 s (2.00 N s, +y) at t = 3.50 s'
+    assert 'fig_8_6_frontal_push.png' not in s['figures'] and not (tmp_path / 'out' / 'fig_8_6_frontal_push.png').exists()
+    assert analyze(bag, tmp_path / 'o2', t0_s=0.0)['pushes'][0]['t_s'] == pytest.approx(5.0)
+
+
+def test_walking_frame_chains_planned_steps():
+    t = np.arange(6) * 0.1
+    support = np.array([1, 1, -1, -1, 1, 1])
+    s_x = np.full(6, 0.04)
+    s_y = np.array([-0.1, -0.1, 0.1, 0.1, -0.1, -0.1])
+    poses = A.walking_frame_poses(t, support, s_x, s_y, np.zeros(6))
+    assert poses[:, 0].tolist() == pytest.approx([0, 0, 0.04, 0.04, 0.08, 0.08])
+    assert poses[:, 1].tolist() == pytest.approx([0, 0, -0.1, -0.1, 0, 0])
+    # CoM 0.05 m left of the right sole (support frame) = between the feet in the walking frame
+    x, y = A.to_walking_frame(t, poses, np.array([0.25]), np.array([0.0]), np.array([0.05]))
+    assert (x[0], y[0]) == pytest.approx((0.04, -0.05))
+    # a message that still names the left sole a cycle after the switch keeps the left frame: no jump
+    x2, y2 = A.to_walking_frame_by_side(t, support, poses, np.array([0.2]), np.array([1]), np.array([0.0]),
+                                        np.array([-0.05]))
+    assert (x2[0], y2[0]) == pytest.approx((0.0, -0.05))
+    v = A.mask_switches(t, np.ones(6), [0.2], 0.05)
+    assert np.isnan(v[2]) and np.isfinite(v[[0, 1, 3, 4, 5]]).all()
