@@ -16,7 +16,7 @@ $(STAMP): requirements.txt setup.py package.xml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	env -u _ROS_WHEELS_BOOTSTRAP_COMPLETE MUJOCO_GL=$${MUJOCO_GL:-egl} $(VENV)/bin/nao_scenario demo --runs-dir runs
+	env -u _ROS_WHEELS_BOOTSTRAP_COMPLETE MUJOCO_GL=$${MUJOCO_GL:-egl} $(VENV)/bin/nao_scenario demo --runs-dir runs --video
 
 test: $(STAMP)
 	env -u _ROS_WHEELS_BOOTSTRAP_COMPLETE MUJOCO_GL=$${MUJOCO_GL:-egl} $(PY) -m pytest -q test

@@ -18,7 +18,8 @@ max_held_messages: 100000       # messages held while the sim clock is still 0 (
 compress: true                  # zstd chunk compression inside the MCAP files
 bag_prefix: nao_                # bag directory = <prefix><UTC start time>
 stamp_source: header            # bag time = header stamp where the message has one, else the node clock ('receive': always)
-max_stamp_offset_s: 10.0        # header stamps further than this from the node clock are ignored [s]
+max_stamp_offset_s: 3600.0      # header stamps further than this from the node clock are ignored [s]
+                                # (scheduled requests are stamped ahead; other time bases are told apart anyway)
 receive_mode: poll              # 'poll': a thread takes the messages of all subscriptions every poll_period_s
                                 # (cheapest); 'executor': one rclpy callback per message
 poll_period_s: 0.005            # [s]

@@ -44,6 +44,7 @@ from nao_logger import analyze as A
 from nao_walk.interfaces import topics as W
 from nao_logger.bag_read import iter_messages, open_bag, read_series, topics_of
 from nao_logger.plot import plot_panels, series_of
+from nao_walk.interfaces.push import PushFormatError, parse_push_frame
 
 
 class AnalyzeError(ValueError):
@@ -78,13 +79,13 @@ def load(bag: str | Path) -> dict:
 
 
 def parse_push_duration(frame_id: str) -> float:
-    """Duration [s] from a /sim/push frame_id ``body@duration_s``; NaN = until the next message."""
-    _body, _, dur = frame_id.strip().partition('@')
+    """Duration [s] from a /sim/push frame_id ``body@duration_s[@axes]`` (nao_walk.interfaces.push);
+    NaN = until the next message (no duration, or a frame_id that does not parse)."""
     try:
-        value = float(dur)
-    except ValueError:
+        duration = parse_push_frame(frame_id).duration_s
+    except PushFormatError:
         return float('nan')
-    return value if np.isfinite(value) and value > 0 else float('nan')
+    return float(duration) if duration is not None else float('nan')
 
 
 def push_durations(bag: str | Path) -> np.ndarray:

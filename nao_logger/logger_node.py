@@ -72,7 +72,7 @@ def _defaults() -> dict:
                 'discovery_period_s': 0.5, 'expected_topics': ['/clock', '/joint_states'], 'topic_timeout_s': 5.0,
                 'subscription_depth': 1000, 'max_queue_messages': 1000000, 'max_held_messages': 100000,
                 'compress': True, 'bag_prefix': 'nao_', 'stamp_source': 'header',
-                'max_stamp_offset_s': 10.0, 'receive_mode': 'poll', 'poll_period_s': 0.005,
+                'max_stamp_offset_s': 3600.0, 'receive_mode': 'poll', 'poll_period_s': 0.005,
                 'robot_tf': True, 'robot_tf_period_s': 0.02}
 
 

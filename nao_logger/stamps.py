@@ -8,9 +8,11 @@ after the 4-byte CDR encapsulation header, so the stamp costs one ``struct.unpac
 
 Why: receive time on the logger's clock lags when the logger is briefly starved of CPU (measured in a
 full-graph run on a loaded 2-core machine: up to 0.35 s sim time, batches with equal stamps), while the
-header stamps are the sim time of the cycle. A zero stamp (publisher left it unset), a stamp more than
-``max_offset`` away from the receive time (another time base, e.g. wall-stamped /rosout in a sim-time bag)
-or a too short buffer falls back to the receive time, so no message is ever rejected.
+header stamps are the sim time of the cycle. A zero stamp (publisher left it unset), a stamp of another time
+base (wall-clock stamps, > ``SIM_TIME_LIMIT_NS``, in a sim-time bag such as /rosout, or sim stamps in a
+wall-clock bag), a stamp more than ``max_offset`` away from the receive time or a too short buffer falls back
+to the receive time, so no message is ever rejected. Stamps ahead of the clock are kept: a request stamped
+for later (a scheduled /sim/push) sits in the bag at the time it acts.
 
 No time yet: on sim time the node clock reads 0 until the first /clock arrives. A message received then
 is not stamped 0 (that put 531 messages 6.8 s before the rest and made ``starting_time`` 0): the stamper
@@ -24,6 +26,7 @@ from typing import Callable
 
 from rosbags.typesys.store import Typestore
 
+SIM_TIME_LIMIT_NS = 10**17      # ~3 years: sim clocks stay below, wall clocks (since 1970) are far above
 _LE = struct.Struct('<iI')
 _BE = struct.Struct('>iI')
 STAMP_FIRST = ('std_msgs/msg/Header', 'builtin_interfaces/msg/Time')
@@ -67,5 +70,6 @@ def make_stamper(use_header: bool, receive_ns: Callable[[], int],
         if not now:
             return None
         t = stamp_ns(data)
-        return t if t and abs(t - now) <= max_offset_ns else now
+        same_base = (t < SIM_TIME_LIMIT_NS) == (now < SIM_TIME_LIMIT_NS)
+        return t if t and same_base and abs(t - now) <= max_offset_ns else now
     return stamp

@@ -163,9 +163,17 @@ class BagRun:
     pushes: list[tuple[int, int, NDArray, str]]         # (start, end [ns], force (3,) [N] world, body)
 
 
+def yaw_wxyz(q: NDArray) -> float:
+    """Yaw [rad] of a quaternion (w, x, y, z)."""
+    w, x, y, z = q
+    return float(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+
+
 def read_bag_run(bag: str | Path) -> BagRun:
     """Torso poses, joint angles and pushes of a recorded run (rosbags reader)."""
     from rosbags.highlevel import AnyReader
+
+    from nao_walk.interfaces.push import PushFormatError, heading_to_world, parse_push_frame
     run = BagRun([], [], [])
     topics = {'/sim/ground_truth/torso', '/joint_states', '/sim/push'}
     with AnyReader([Path(bag)]) as reader:
@@ -179,14 +187,17 @@ def read_bag_run(bag: str | Path) -> BagRun:
                 run.torso.append((t, np.array([p.x, p.y, p.z]), np.array([q.w, q.x, q.y, q.z])))
             else:
                 f = m.wrench.force
-                body, _, dur = m.header.frame_id.partition('@')
-                force = np.array([f.x, f.y, f.z])
                 try:
-                    end = t + int(float(dur) * 1e9)
-                except ValueError:
-                    end = t + 100_000_000
+                    frame = parse_push_frame(m.header.frame_id)
+                except PushFormatError:
+                    continue
+                force = np.array([f.x, f.y, f.z])
+                if frame.axes == 'heading' and run.torso:
+                    q = run.torso[-1][2]
+                    force = np.array(heading_to_world(tuple(force), yaw_wxyz(q)))
+                end = t + int((frame.duration_s or 0.1) * 1e9)
                 if np.linalg.norm(force) > 0:
-                    run.pushes.append((t, end, force, body.strip() or 'base_link'))
+                    run.pushes.append((t, end, force, frame.body or 'base_link'))
     if not run.torso:
         raise RenderError(f'{bag} has no /sim/ground_truth/torso: nothing to render')
     return run

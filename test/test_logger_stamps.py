@@ -41,3 +41,13 @@ def test_no_clock_yet_means_hold_not_zero():
     assert header(five_s) is None and receive(b'\x00\x01\x00\x00') is None
     clock[0] = 4_900_000_000
     assert header(five_s) == 5_000_000_000 and receive(b'\x00\x01\x00\x00') == 4_900_000_000
+
+
+def test_scheduled_stamp_kept_other_time_base_not():
+    """A push stamped 12 s ahead (scheduled) keeps its stamp; a wall-clock stamp in a sim-time bag does not."""
+    twelve = b'\x00\x01\x00\x00\x0c\x00\x00\x00\x00\x00\x00\x00'
+    wall = b'\x00\x01\x00\x00' + (1_797_000_000).to_bytes(4, 'little') + bytes(4)
+    stamp = make_stamper(True, lambda: 500_000_000, max_offset_ns=3600 * 10**9)
+    assert stamp(twelve) == 12_000_000_000 and stamp(wall) == 500_000_000
+    in_wall_bag = make_stamper(True, lambda: 1_797_000_001_000_000_000, max_offset_ns=3600 * 10**9)
+    assert in_wall_bag(twelve) == 1_797_000_001_000_000_000

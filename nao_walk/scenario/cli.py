@@ -2,7 +2,7 @@
 
 Usage::
 
-    nao_scenario [SCENARIO] [--runs-dir DIR] [--realtime] [--no-logger] [--timeout-factor F]
+    nao_scenario [SCENARIO] [--runs-dir DIR] [--realtime] [--no-logger] [--timeout-factor F] [--video]
 
 SCENARIO is a YAML path or the name of ``config/scenarios/<name>.yaml`` (default ``demo``; format
 in :mod:`nao_walk.scenario.spec`). Every node of ``DEFAULT_NODES`` that the scenario lists and
@@ -19,7 +19,9 @@ the same scenario and noise seed give the same run on an idle or a loaded machin
 time pass; it records /sim/ground_truth/* and /walk/*. It stops at duration_s sim seconds (failure: wall budget
 60 s + F x duration_s exceeded, or 30 s without a sim cycle), stops every process (SIGINT,
 then SIGTERM, SIGKILL; the logger last), writes the run directory via
-:mod:`nao_walk.scenario.report` and prints its path as the last line of stdout.
+:mod:`nao_walk.scenario.report` and prints its path as the last line of stdout. ``--video`` then renders
+the recorded bag offscreen into ``<run>/run.mp4`` (+ ``run_t<T>s.png`` at the first push) with
+``python -m nao_sim_bridge.render --bag`` in its own process (MUJOCO_GL=egl).
 
 Exit code: 0 = the scenario ran to its end (even if the robot fell: see summary.json), 1 = an
 infrastructure failure (a node died, no clock, timeout, interrupted), 2 = bad arguments/scenario.
@@ -37,6 +39,7 @@ import json
 import os
 import shutil
 import signal
+import subprocess
 import sys
 import time
 from datetime import datetime, timezone
@@ -115,7 +118,24 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument('--no-logger', action='store_true', help='do not start nao_logger (no bag)')
     p.add_argument('--timeout-factor', type=float, default=20.0,
                    help='wall budget = 60 s + F x duration_s (default 20)')
+    p.add_argument('--video', action='store_true', help='render the recorded run into <run>/run.mp4')
     return p.parse_args(argv)
+
+
+def _render_video(run_dir: Path, bags: list[str], pushes: list) -> None:
+    """``<run>/run.mp4`` from the first bag (a frame PNG 50 ms into the first push); failures only warn."""
+    if not bags:
+        print('nao_scenario: --video: no bag recorded, no video', flush=True)
+        return
+    cmd = [sys.executable, '-m', 'nao_sim_bridge.render', '--bag', str(run_dir / bags[0]),
+           str(run_dir / 'run.mp4')]
+    for push in pushes[:1]:
+        cmd += ['--png-at', f'{push["time_s"] + 0.05:.3f}']
+    env = dict(os.environ, MUJOCO_GL=os.environ.get('MUJOCO_GL', 'egl'))
+    with open(run_dir / 'logs' / 'render.log', 'wb') as log:
+        rc = subprocess.call(cmd, env=env, stdout=log, stderr=subprocess.STDOUT)
+    print(f'nao_scenario: video {run_dir / "run.mp4"}' if rc == 0 else
+          f'nao_scenario: WARNING: rendering failed (see {run_dir / "logs" / "render.log"})', flush=True)
 
 
 def _supervise(node: Node, graph: Graph, scenario: spec.Scenario, opts: argparse.Namespace,
@@ -238,6 +258,7 @@ def main(args: list[str] | None = None) -> int:
         'gait_states': node.gait_states if node is not None else [],
         'bag': _bags(run_dir), 'description': scenario.description,
     }
+    summary: dict = {}
     try:
         summary = write_report(run_dir, scenario.name, scenario.duration_s, rec,
                                walking=scenario.walking_interval(),
@@ -248,6 +269,8 @@ def main(args: list[str] | None = None) -> int:
                                                    'real_time_factor')}, indent=2))
     except ReportError as exc:
         failure = failure or f'report: {exc}'
+    if opts.video:
+        _render_video(run_dir, extra['bag'], summary.get('pushes', []))
     if failure:
         print(f'FAILED: {failure}', flush=True)
     print(run_dir, flush=True)
