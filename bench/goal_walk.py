@@ -106,9 +106,8 @@ def run_goal_inprocess(seed: int, stand_s: float, max_s: float, settle_s: float)
         if follower is None and t >= stand_s:
             odom0, true0 = pose, _truth_pose(sim)
             goal = odom0.compose(goal_rel)
-            plan = best_plan(odom0, goal, cfg.planner)
-            follower = PathFollower(sample_plan(plan, cfg.sample_spacing_m, cfg.sample_spacing_rad,
-                                                cfg.heading_weight_m_per_rad), t, cfg.follower)
+            plan = best_plan(odom0, goal, cfg.planner, cfg.limits)
+            follower = PathFollower(sample_plan(plan, cfg.sampling), t, cfg.follower, cfg.limits)
             t_goal, state = t, 'walking'
         if follower is not None and state == 'walking':
             c = follower.update(pose, t)

@@ -4,7 +4,6 @@ goals and odometry loss."""
 from __future__ import annotations
 
 import math
-import random
 import time
 
 import pytest
@@ -14,10 +13,12 @@ from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry, Path
 from rcl_interfaces.msg import Log
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_srvs.srv import Trigger
 
 from nao_walk.nodes.goal_walker_node import GoalWalkerNode
+from nao_walk.scenario.graph import pick_domain_id
 from nao_walk.planning.pose2d import Pose2D, wrap_angle, yaw_from_quaternion
 
 QOS = QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE)
@@ -28,9 +29,11 @@ class Harness:
     """Node under test + a test node: an ideal robot that integrates the last /cmd_vel and
     publishes /odom every 10 ms of wall time (stamps advance ``SPEEDUP`` x 10 ms)."""
 
-    def __init__(self) -> None:
-        rclpy.init(domain_id=random.randint(1, 100))
-        self.dut = GoalWalkerNode()
+    def __init__(self, odom_timeout_s: float) -> None:
+        # a domain no other node uses (other test runs share this machine)
+        rclpy.init(domain_id=pick_domain_id())
+        self.dut = GoalWalkerNode(parameter_overrides=[
+            Parameter('goal_walker.odom_timeout_s', value=odom_timeout_s)])
         self.node = rclpy.create_node('goal_walker_test')
         self.ex = SingleThreadedExecutor()
         self.ex.add_node(self.dut)
@@ -112,13 +115,17 @@ class Harness:
 
 
 @pytest.fixture
-def h():
-    harness = Harness()
+def h(request, monkeypatch):
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    # a loaded machine can starve this process for a while: a long odometry timeout unless the
+    # test is about the timeout itself
+    harness = Harness(getattr(request, 'param', 5.0))
     try:
         assert harness.spin_until(lambda: harness.pub_goal.get_subscription_count() > 0
-                                  and harness.dut.robot is not None
                                   and harness.cancel.service_is_ready()
                                   and harness.dut.stop_client.service_is_ready(), 10.0)
+        n = harness.dut.odom_count
+        assert harness.spin_until(lambda: harness.dut.odom_count > n + 5, 10.0)
         yield harness
     finally:
         harness.close()
@@ -136,7 +143,8 @@ def test_plans_publishes_plan_and_walks_to_the_goal(h):
     first = path.poses[0].pose.position
     assert math.hypot(first.x - h.pose.x, first.y - h.pose.y) < 0.05
     assert h.spin_until(lambda: h.state() == 'walking', 2.0) and h.value('plan')
-    assert any(abs(c[0]) + abs(c[1]) + abs(c[2]) > 0 for c in h.cmds)
+    assert h.spin_until(lambda: any(abs(c[0]) + abs(c[1]) + abs(c[2]) > 0 for c in h.cmds), 2.0), \
+        (h.cmds[:5], h.logs)
     assert h.spin_until(lambda: h.state() == 'arrived', 30.0), h.logs[-3:]
     assert h.cmds[-1] == (0.0, 0.0, 0.0)
     assert h.spin_until(lambda: h.stops == 1, 2.0)
@@ -206,11 +214,12 @@ def test_bad_goals_are_rejected_and_disturb_nothing(h, kwargs, why):
     assert h.spin_until(lambda: h.dut.rejected == 1, 5.0)
     assert h.spin_until(lambda: any('goal rejected' in s and why in s for s in h.logs), 5.0), h.logs
     n = len(h.cmds)
-    h.spin_until(lambda: False, 0.2)
-    assert len(h.plans) == 1 and len(h.cmds) > n
+    assert h.spin_until(lambda: len(h.cmds) > n + 3, 5.0)        # still walking the first goal
+    assert len(h.plans) == 1
     assert h.spin_until(lambda: h.state() == 'walking', 1.0)
 
 
+@pytest.mark.parametrize('h', [0.5], indirect=True)
 def test_lost_odometry_aborts(h):
     h.goal(2.0, 0.0, 0.0)
     assert h.spin_until(lambda: len(h.cmds) > 3, 5.0)

@@ -12,15 +12,15 @@ from nao_walk.planning.sampled_path import sample_plan
 from nao_walk.planning.segments import SpeedLimits
 
 LIM = SpeedLimits(forward_mps=0.15, backward_mps=0.04, side_mps=0.06, yaw_rate_radps=0.4)
-FP = FollowerParams(limits=LIM)
-PP = PlannerParams(limits=LIM)
+FP = FollowerParams()
+PP = PlannerParams()
 ACCEL = (0.4, 0.3, 1.0)   # gait accel_x, accel_y, accel_yaw (config/walk.yaml)
 
 
 def _drive(goal: Pose2D, start: Pose2D = Pose2D(), duration_s: float = 120.0,
            drift_mps: float = 0.0):
-    plan = best_plan(start, goal, PP)
-    f = PathFollower(sample_plan(plan), 0.0, FP)
+    plan = best_plan(start, goal, PP, LIM)
+    f = PathFollower(sample_plan(plan), 0.0, FP, LIM)
     pose, v, t, dt = start, [0.0, 0.0, 0.0], 0.0, 0.01
     modes, cmds = set(), []
     while t < duration_s:
@@ -64,8 +64,8 @@ def test_slows_down_before_the_goal_and_never_exceeds_limits():
 
 
 def test_pure_pursuit_turns_towards_a_lateral_offset():
-    plan = best_plan(Pose2D(), Pose2D(2.0, 0.0, 0.0), PP)
-    f = PathFollower(sample_plan(plan), 0.0, FP)
+    plan = best_plan(Pose2D(), Pose2D(2.0, 0.0, 0.0), PP, LIM)
+    f = PathFollower(sample_plan(plan), 0.0, FP, LIM)
     c = f.update(Pose2D(0.5, -0.1, 0.0), 0.0)     # 0.1 m right of the line: steer left
     assert c.mode == 'forward' and c.wz_radps > 0 and c.vy_mps == 0.0
     # curvature of the circle through the look-ahead point: 2 sin(alpha) / distance
@@ -82,13 +82,13 @@ def test_persistent_drift_is_compensated():
 
 
 def test_timeout_aborts_and_abort_stops():
-    plan = best_plan(Pose2D(), Pose2D(1.0, 0.0, 0.0), PP)
-    f = PathFollower(sample_plan(plan), 0.0, FP)
+    plan = best_plan(Pose2D(), Pose2D(1.0, 0.0, 0.0), PP, LIM)
+    f = PathFollower(sample_plan(plan), 0.0, FP, LIM)
     assert f.update(Pose2D(), 0.0).state == FollowState.WALKING
     c = f.update(Pose2D(), f.timeout_s + 0.1)     # never moved
     assert c.state == FollowState.ABORTED and c.twist == (0.0, 0.0, 0.0)
     assert 'timeout' in f.reason
-    g = PathFollower(sample_plan(plan), 0.0, FP)
+    g = PathFollower(sample_plan(plan), 0.0, FP, LIM)
     g.abort('cancelled')
     assert g.update(Pose2D(), 1.0).state == FollowState.ABORTED and g.reason == 'cancelled'
 

@@ -6,15 +6,15 @@ import pytest
 
 from nao_walk.planning.legged_plan import PlannerParams, best_plan, make_plan
 from nao_walk.planning.pose2d import Pose2D, wrap_angle
-from nao_walk.planning.sampled_path import sample_plan
-from nao_walk.planning.segments import straight, turn_in_place
+from nao_walk.planning.sampled_path import SamplingParams, sample_plan
+from nao_walk.planning.segments import SpeedLimits, straight, turn_in_place
 
 P = PlannerParams()
 
 
 def test_samples_start_and_end_at_the_plan_poses_with_tangent_headings():
     plan = best_plan(Pose2D(), Pose2D(1.5, 0.5, math.pi / 2), P)
-    path = sample_plan(plan, spacing_m=0.02)
+    path = sample_plan(plan, SamplingParams(spacing_m=0.02))
     assert path.pose(0) == plan.start
     end = path.pose(len(path) - 1)
     assert end.distance(plan.end) < 1e-9 and abs(wrap_angle(end.yaw - plan.end.yaw)) < 1e-9
@@ -29,8 +29,9 @@ def test_samples_start_and_end_at_the_plan_poses_with_tangent_headings():
 def test_turn_in_place_makes_progress_by_the_heading_weight():
     start = Pose2D()
     t = turn_in_place(start, math.pi / 2)
-    plan = make_plan('t', (t, straight(t.end, 1.0)), P)
-    path = sample_plan(plan, spacing_m=0.05, spacing_rad=0.05, heading_weight_m_per_rad=0.2)
+    plan = make_plan('t', (t, straight(t.end, 1.0)), P, SpeedLimits())
+    path = sample_plan(plan, SamplingParams(spacing_m=0.05, spacing_rad=0.05,
+                                                 heading_weight_m_per_rad=0.2))
     i = path.index_at_progress(0.2 * math.pi / 2)
     assert path.yaw[i] == pytest.approx(math.pi / 2, abs=0.06)
     assert path.progress_m[-1] == pytest.approx(0.2 * math.pi / 2 + 1.0, rel=1e-3)
@@ -40,8 +41,8 @@ def test_turn_in_place_makes_progress_by_the_heading_weight():
 
 
 def test_nearest_only_moves_forward_within_the_window():
-    plan = make_plan('s', (straight(Pose2D(), 2.0),), P)
-    path = sample_plan(plan, spacing_m=0.1)
+    plan = make_plan('s', (straight(Pose2D(), 2.0),), P, SpeedLimits())
+    path = sample_plan(plan, SamplingParams(spacing_m=0.1))
     assert path.nearest(Pose2D(1.0, 0.05, 0.0)) == 10
     assert path.nearest(Pose2D(0.2, 0.0, 0.0), start=10) == 10      # never backwards
     assert path.nearest(Pose2D(1.9, 0.0, 0.0), start=0, window_m=0.5) == 5

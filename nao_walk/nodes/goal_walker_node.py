@@ -27,8 +27,8 @@ Topics and services (relative names; in the root namespace ``/goal_pose`` etc.):
 - client ``walk/stop`` (std_srvs/Trigger): called after arrival/abort/cancel when
   ``goal_walker.stop_on_arrival`` (not after a manual /cmd_vel).
 
-Parameters: every key of config/goal.yaml as ``<section>.<key>`` (planner, follower,
-goal_walker). Node clock only (use_sim_time): the follower runs on /odom stamps, the progress and
+Parameters: every key of config/goal.yaml as ``<section>.<key>`` (limits, planner, sampling,
+follower, goal_walker). Node clock only (use_sim_time): the follower runs on /odom stamps, the progress and
 odometry watchdog timer on the node clock.
 """
 from __future__ import annotations
@@ -44,7 +44,7 @@ from std_srvs.srv import Trigger
 
 from nao_walk.description.resources import load_config
 from nao_walk.nodes.ros_io import CONTROL_QOS, declare_section, spin_node, stamp_s
-from nao_walk.planning.goal_config import GoalConfig, goal_config_from_dict
+from nao_walk.planning.goal_config import SECTIONS, GoalConfig, goal_config_from_dict
 from nao_walk.planning.legged_plan import Plan, best_plan
 from nao_walk.planning.path_follower import FollowCommand, FollowState, PathFollower
 from nao_walk.planning.pose2d import Pose2D, yaw_from_quaternion
@@ -84,15 +84,15 @@ def goal_in_odom(frame: str, px: float, py: float, q: tuple[float, float, float,
 def goal_walker_parameters(node: Node) -> GoalConfig:
     """Declare config/goal.yaml's keys as ``<section>.<key>`` parameters; build the config."""
     cfg = load_config('goal')
-    for section in ('planner', 'follower', 'goal_walker'):
+    for section in SECTIONS:
         values = cfg.get(section) or {}
         cfg[section] = {**values, **declare_section(node, section, values)}
     return goal_config_from_dict(cfg)
 
 
 class GoalWalkerNode(Node):
-    def __init__(self) -> None:
-        super().__init__('goal_walker')
+    def __init__(self, **node_kwargs) -> None:
+        super().__init__('goal_walker', **node_kwargs)
         self.cfg = goal_walker_parameters(self)
         self.robot: Pose2D | None = None
         self.follower: PathFollower | None = None
@@ -101,6 +101,7 @@ class GoalWalkerNode(Node):
         self.state = FollowState.IDLE
         self.reason = ''
         self.rejected = 0
+        self.odom_count = 0
         self._goal_t = 0.0
         self._odom_t = 0.0
         self._last_odom_wall: float | None = None    # node clock [s] at the last /odom
@@ -154,14 +155,13 @@ class GoalWalkerNode(Node):
             goal = goal_in_odom(msg.header.frame_id, p.x, p.y, (o.x, o.y, o.z, o.w), self.robot,
                                 self.cfg.walker.max_goal_distance_m,
                                 self.cfg.walker.quaternion_tolerance)
-            plan = best_plan(self.robot, goal, self.cfg.planner)
+            plan = best_plan(self.robot, goal, self.cfg.planner, self.cfg.limits)
         except (GoalRejected, SegmentError) as exc:
             self._reject(str(exc))
             return
         replaced = self.state == FollowState.WALKING
-        self.path = sample_plan(plan, self.cfg.sample_spacing_m, self.cfg.sample_spacing_rad,
-                                self.cfg.heading_weight_m_per_rad)
-        self.follower = PathFollower(self.path, self._odom_t, self.cfg.follower)
+        self.path = sample_plan(plan, self.cfg.sampling)
+        self.follower = PathFollower(self.path, self._odom_t, self.cfg.follower, self.cfg.limits)
         self._goal_t = self._odom_t
         self.state, self.reason, self.last = FollowState.WALKING, '', None
         self.pub_plan.publish(self._path_msg(self.path))
@@ -178,6 +178,7 @@ class GoalWalkerNode(Node):
             self.get_logger().warning(f'odom ignored: non-finite {vals}', throttle_duration_sec=2.0)
             return
         self.robot = Pose2D(p.x, p.y, yaw_from_quaternion(o.x, o.y, o.z, o.w))
+        self.odom_count += 1
         self._odom_t = stamp_s(msg.header.stamp)
         self._last_odom_wall = self._now_s()
         if self.state != FollowState.WALKING or self.follower is None:

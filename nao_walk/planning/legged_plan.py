@@ -27,6 +27,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from nao_walk.description.params import config_defaults
 from nao_walk.planning.dubins import WORDS, all_dubins
 from nao_walk.planning.pose2d import Pose2D, wrap_angle
 from nao_walk.planning.segments import (Segment, SegmentError, SpeedLimits, shift, straight,
@@ -37,13 +38,13 @@ TRIVIAL_RAD = 1e-9
 
 
 @dataclass(frozen=True)
+@config_defaults('goal', 'planner')
 class PlannerParams:
-    turning_radius_m: float = 0.4
-    switch_s: float = 0.5
-    limits: SpeedLimits = SpeedLimits()
-    use_dubins: bool = True
-    use_turn_in_place: bool = True
-    use_shift: bool = True
+    turning_radius_m: float
+    switch_s: float
+    use_dubins: bool
+    use_turn_in_place: bool
+    use_shift: bool
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.turning_radius_m) and self.turning_radius_m > 0):
@@ -85,15 +86,17 @@ def _nontrivial(segments: tuple[Segment, ...]) -> tuple[Segment, ...]:
     return kept if kept else segments[:1]
 
 
-def plan_duration_s(segments: tuple[Segment, ...], params: PlannerParams) -> float:
+def plan_duration_s(segments: tuple[Segment, ...], params: PlannerParams,
+                    limits: SpeedLimits) -> float:
     """``T(plan)`` of the module docstring [s]."""
-    return (sum(s.duration_s(params.limits) for s in segments)
+    return (sum(s.duration_s(limits) for s in segments)
             + params.switch_s * (len(segments) - 1))
 
 
-def make_plan(name: str, segments: tuple[Segment, ...], params: PlannerParams) -> Plan:
+def make_plan(name: str, segments: tuple[Segment, ...], params: PlannerParams,
+              limits: SpeedLimits) -> Plan:
     kept = _nontrivial(segments)
-    return Plan(name, kept, plan_duration_s(kept, params))
+    return Plan(name, kept, plan_duration_s(kept, params, limits))
 
 
 def turn_straight_turn(start: Pose2D, goal: Pose2D) -> tuple[Segment, ...]:
@@ -107,25 +110,29 @@ def turn_straight_turn(start: Pose2D, goal: Pose2D) -> tuple[Segment, ...]:
     return first, middle, last
 
 
-def candidate_plans(start: Pose2D, goal: Pose2D, params: PlannerParams) -> list[Plan]:
+def candidate_plans(start: Pose2D, goal: Pose2D, params: PlannerParams,
+                    limits: SpeedLimits) -> list[Plan]:
     """Every enabled candidate in tie-break order (module docstring)."""
     if not (start.is_finite() and goal.is_finite()):
         raise SegmentError(f'non-finite pose: start {start}, goal {goal}')
     out: list[Plan] = []
     if params.use_turn_in_place:
-        out.append(make_plan('turn-straight-turn', turn_straight_turn(start, goal), params))
+        out.append(make_plan('turn-straight-turn', turn_straight_turn(start, goal), params,
+                             limits))
     if params.use_dubins:
         paths = sorted(all_dubins(start, goal, params.turning_radius_m).values(),
                        key=lambda p: (p.length_m, WORDS.index(p.word)))
-        out += [make_plan(f'dubins-{p.word}', p.segments, params) for p in paths]
+        out += [make_plan(f'dubins-{p.word}', p.segments, params, limits) for p in paths]
     if params.use_shift:
-        out.append(make_plan('shift', (shift(start, goal),), params))
+        out.append(make_plan('shift', (shift(start, goal),), params, limits))
     return out
 
 
-def best_plan(start: Pose2D, goal: Pose2D, params: PlannerParams = PlannerParams()) -> Plan:
-    """The candidate with the least ``T(plan)`` (first one on ties)."""
-    plans = candidate_plans(start, goal, params)
+def best_plan(start: Pose2D, goal: Pose2D, params: PlannerParams | None = None,
+              limits: SpeedLimits | None = None) -> Plan:
+    """The candidate with the least ``T(plan)`` (first one on ties); defaults: config/goal.yaml."""
+    plans = candidate_plans(start, goal, params if params is not None else PlannerParams(),
+                            limits if limits is not None else SpeedLimits())
     best = plans[0]
     for p in plans[1:]:
         if p.duration_s < best.duration_s - 1e-9:

@@ -33,6 +33,7 @@ import enum
 import math
 from dataclasses import dataclass
 
+from nao_walk.description.params import config_defaults
 from nao_walk.planning.pose2d import Pose2D, wrap_angle
 from nao_walk.planning.sampled_path import SampledPath
 from nao_walk.planning.segments import SegmentError, SpeedLimits
@@ -46,19 +47,19 @@ class FollowState(enum.Enum):
 
 
 @dataclass(frozen=True)
+@config_defaults('goal', 'follower')
 class FollowerParams:
-    lookahead_m: float = 0.25
-    final_approach_m: float = 0.25
-    position_tolerance_m: float = 0.04
-    yaw_tolerance_rad: float = 0.08
-    position_gain_per_s: float = 1.0
-    yaw_gain_per_s: float = 1.5
-    decel_mps2: float = 0.1
-    min_speed_mps: float = 0.03
-    turn_speed_mps: float = 0.1
-    timeout_factor: float = 2.0
-    timeout_margin_s: float = 20.0
-    limits: SpeedLimits = SpeedLimits()
+    lookahead_m: float
+    final_approach_m: float
+    position_tolerance_m: float
+    yaw_tolerance_rad: float
+    position_gain_per_s: float
+    yaw_gain_per_s: float
+    decel_mps2: float
+    min_speed_mps: float
+    turn_speed_mps: float
+    timeout_factor: float
+    timeout_margin_s: float
 
     def __post_init__(self) -> None:
         for name in ('lookahead_m', 'final_approach_m', 'position_tolerance_m',
@@ -108,10 +109,12 @@ def _clip(v: float, limit: float) -> float:
 class PathFollower:
     """Follows one :class:`SampledPath` (module docstring); ``update`` once per odometry pose."""
 
-    def __init__(self, path: SampledPath, t_start_s: float,
-                 params: FollowerParams = FollowerParams()) -> None:
+    def __init__(self, path: SampledPath, t_start_s: float, params: FollowerParams | None = None,
+                 limits: SpeedLimits | None = None) -> None:
         self.path = path
-        self.params = params
+        self.params = params if params is not None else FollowerParams()
+        self.limits = limits if limits is not None else SpeedLimits()
+        params = self.params
         self.t_start_s = t_start_s
         self.index = 0
         self.state = FollowState.WALKING
@@ -124,7 +127,7 @@ class PathFollower:
             self.reason = reason
 
     def update(self, pose: Pose2D, t_s: float) -> FollowCommand:
-        p, path = self.params, self.path
+        p, path, lim = self.params, self.path, self.limits
         goal = path.goal
         dist = pose.distance(goal)
         yaw_err = wrap_angle(goal.yaw - pose.yaw)
@@ -140,7 +143,7 @@ class PathFollower:
         self.index = path.nearest(pose, self.index, window)
         i = self.index
         remaining = max(float(path.travel_m[-1] - path.travel_m[i]), dist)
-        v = max(p.min_speed_mps, min(p.limits.forward_mps, math.sqrt(
+        v = max(p.min_speed_mps, min(lim.forward_mps, math.sqrt(
             2.0 * p.decel_mps2 * max(remaining - p.position_tolerance_m, 0.0))))
         last_segment = int(path.segment[i]) == len(path.plan.segments) - 1
         if (dist < p.final_approach_m and last_segment) or i == len(path) - 1:
@@ -167,6 +170,6 @@ class PathFollower:
                 reach = math.hypot(b.x, b.y)
                 vx, vy = (v * b.x / reach, v * b.y / reach) if reach > 1e-9 else (0.0, 0.0)
                 wz, mode = p.yaw_gain_per_s * b.yaw, 'shift'
-        vx, vy = box_scale(vx, vy, p.limits)
-        wz = _clip(wz, p.limits.yaw_rate_radps)
+        vx, vy = box_scale(vx, vy, lim)
+        wz = _clip(wz, lim.yaw_rate_radps)
         return FollowCommand(vx, vy, wz, self.state, dist, yaw_err, i, mode)

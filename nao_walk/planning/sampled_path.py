@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from nao_walk.description.params import config_defaults
 from nao_walk.planning.legged_plan import Plan
 from nao_walk.planning.pose2d import Pose2D, wrap_angle
 from nao_walk.planning.segments import Segment
@@ -66,11 +67,23 @@ class SampledPath:
         return min(int(np.searchsorted(self.progress_m, progress_m, 'left')), len(self) - 1)
 
 
-def sample_plan(plan: Plan, spacing_m: float = 0.02, spacing_rad: float = 0.05,
-                heading_weight_m_per_rad: float = 0.15) -> SampledPath:
+@dataclass(frozen=True)
+@config_defaults('goal', 'sampling')
+class SamplingParams:
+    spacing_m: float
+    spacing_rad: float
+    heading_weight_m_per_rad: float
+
+    def __post_init__(self) -> None:
+        if not (self.spacing_m > 0 and self.spacing_rad > 0 and self.heading_weight_m_per_rad >= 0):
+            raise ValueError('sample spacings must be > 0 and the heading weight >= 0')
+
+
+def sample_plan(plan: Plan, sampling: SamplingParams | None = None) -> SampledPath:
     """Samples of ``plan`` (module docstring); the first is the start, the last the goal."""
-    if not (spacing_m > 0 and spacing_rad > 0 and heading_weight_m_per_rad >= 0):
-        raise ValueError('sample spacings must be > 0 and the heading weight >= 0')
+    sp = sampling if sampling is not None else SamplingParams()
+    spacing_m, spacing_rad = sp.spacing_m, sp.spacing_rad
+    heading_weight_m_per_rad = sp.heading_weight_m_per_rad
     poses: list[Pose2D] = [plan.start]
     seg_index = [0]
     for k, seg in enumerate(plan.segments):

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from nao_walk.description.params import config_defaults
 from nao_walk.planning.pose2d import Pose2D, wrap_angle
 
 FORWARD_KINDS = ('L', 'R', 'S')
@@ -34,13 +35,14 @@ class SegmentError(ValueError):
 
 
 @dataclass(frozen=True)
+@config_defaults('goal', 'limits')
 class SpeedLimits:
     """Speeds a plan may use [m/s, rad/s] (at or below the gait's ``max_*`` limits)."""
 
-    forward_mps: float = 0.15
-    backward_mps: float = 0.04
-    side_mps: float = 0.06
-    yaw_rate_radps: float = 0.4
+    forward_mps: float
+    backward_mps: float
+    side_mps: float
+    yaw_rate_radps: float
 
     def __post_init__(self) -> None:
         for name in ('forward_mps', 'backward_mps', 'side_mps', 'yaw_rate_radps'):
