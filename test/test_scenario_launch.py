@@ -20,6 +20,7 @@ def test_default_node_table():
         ('lipm_model', 'nao_walk.nodes.lipm_model_node', 'walking', True),
         ('walking_engine', 'nao_walk.nodes.walking_engine_node', 'walking', True),
         ('kinematics', 'nao_walk.nodes.kinematics_node', 'walking', True),
+        ('goal_walker', 'nao_walk.nodes.goal_walker_node', 'goal', True),
         ('nao_logger', 'nao_logger.logger_node', 'logger', True)]
     assert launch.NODE_NAMES == tuple(n.name for n in launch.DEFAULT_NODES)
 

@@ -1,6 +1,7 @@
 """Scenario YAML parsing and validation, loading by path or name, re-exported names (no ROS)."""
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
@@ -26,7 +27,7 @@ def test_good_scenario_parses_with_types_and_sorted_events():
     assert isinstance(s.sim['dead_time_s'], float) and isinstance(s.sim['noise_seed'], int)
     assert s.params == {'walking_engine': {'step_duration_s': 0.5}}
     assert s.goal_pose == (3.0, 0.5, 0.0) and s.survive_window_s == 2.5
-    assert s.nodes == spec.NODE_NAMES
+    assert s.nodes == tuple(n for n in spec.NODE_NAMES if n != 'goal_walker')
 
 
 def test_kill_event():
@@ -106,7 +107,7 @@ def test_sim_clock_mode_moves_to_the_scenario_and_nodes_keep_table_order():
 def test_shipped_scenarios_are_valid():
     names = spec.available_scenarios()
     for required in ('demo', 'stand', 'walk_in_place', 'forward_0p2', 'push_lateral',
-                     'push_frontal'):
+                     'push_frontal', 'goal_course'):
         assert required in names
     for name in names:
         s = spec.load_scenario(name)
@@ -117,6 +118,8 @@ def test_shipped_scenarios_are_valid():
     assert spec.load_scenario('stand.yaml').duration_s == 10.0
     assert spec.load_scenario('forward_0p2').walking_interval() == (1.0, 21.0)
     assert spec.load_scenario('push_frontal').pushes[0].push.force_world(0.0)[0] < 0
+    course = [e.goal for e in spec.load_scenario('goal_course').events if e.kind == 'goal']
+    assert len(course) >= 3 and (course[-1].x_m, course[-1].y_m) == (0.0, 0.0)
 
 
 def test_load_errors_name_the_file(tmp_path: Path):
@@ -147,3 +150,32 @@ def test_moved_names_are_re_exported_unchanged():
             assert getattr(spec, name) is getattr(module, name), name
             assert name in spec.__all__, name
     assert all(hasattr(spec, name) for name in spec.__all__)
+
+
+def test_goal_events_parse_and_start_the_goal_walker():
+    s = parse_scenario({'duration_s': 30.0, 'timeline': [
+        {'t_s': 2.0, 'goal': {'x_m': 1.5, 'y_m': 0.5, 'yaw_rad': 1.57, 'frame': 'base_footprint'}},
+        {'t_s': 12.0, 'goal': {'x_m': 0.0, 'y_m': 0.0}}]})
+    goals = [e.goal for e in s.events if e.kind == 'goal']
+    assert goals[0].frame == 'base_footprint' and goals[0].yaw_rad == 1.57
+    assert (goals[1].x_m, goals[1].yaw_rad, goals[1].frame) == (0.0, 0.0, 'odom')
+    assert 'goal_walker' in s.nodes
+    assert s.walking_interval() == (2.0, 30.0)
+    assert 'goal_walker' not in parse_scenario({'duration_s': 1.0}).nodes
+
+
+@pytest.mark.parametrize('goal,message', [
+    ({'x_m': 1.0, 'y_m': 0.0, 'frame': 'map'}, 'goal.frame: expected one of odom, base_footprint'),
+    ({'y_m': 0.0}, 'goal: missing x_m'),
+    ({'x_m': 1.0, 'y_m': float('nan')}, 'goal.y_m: must be finite'),
+    ({'x_m': 1.0, 'y_m': 0.0, 'z_m': 0.0}, 'goal: unknown key(s) z_m'),
+])
+def test_bad_goal_events(goal, message):
+    with pytest.raises(ScenarioError, match=re.escape(message)):
+        parse_scenario({'duration_s': 10.0, 'timeline': [{'t_s': 1.0, 'goal': goal}]})
+
+
+def test_goal_event_needs_the_goal_walker():
+    with pytest.raises(ScenarioError, match='needs goal_walker in nodes'):
+        parse_scenario({'duration_s': 10.0, 'nodes': ['sim_bridge'],
+                        'timeline': [{'t_s': 1.0, 'goal': {'x_m': 1.0, 'y_m': 0.0}}]})

@@ -15,7 +15,8 @@ Topics and services (relative names; in the root namespace ``/goal_pose`` etc.):
   per goal.
 - pub ``cmd_vel`` (geometry_msgs/Twist): linear.x, linear.y [m/s], angular.z [rad/s] while walking
   to a goal; one zero twist when the goal ends (arrived, cancelled, odometry lost).
-- sub ``cmd_vel``: a Twist this node did not publish (compared with its last 100 commands) while a
+- sub ``cmd_vel``: a Twist this node did not publish (compared with its last 100 commands) and
+  sent after the goal (DDS source timestamps; one in flight from before does not count) while a
   goal is active aborts the goal: the manual command wins, this node sends nothing more (no zero
   twist, no stop) and the walking engine follows the manual command.
 - pub ``~/progress`` (diagnostic_msgs/DiagnosticStatus), every ``goal_walker.progress_period_s``
@@ -105,6 +106,7 @@ class GoalWalkerNode(Node):
         self._goal_t = 0.0
         self._odom_t = 0.0
         self._last_odom_wall: float | None = None    # node clock [s] at the last /odom
+        self._goal_sent_ns = 0                       # publisher's source stamp of the goal
         self._own: deque[tuple[float, float, float]] = deque(maxlen=OWN_COMMANDS_KEPT)
         self.pub_cmd = self.create_publisher(Twist, 'cmd_vel', CONTROL_QOS)
         self.pub_plan = self.create_publisher(Path, 'plan', CONTROL_QOS)
@@ -149,7 +151,7 @@ class GoalWalkerNode(Node):
         self._publish_progress()
 
     # ------------------------------------------------------------------ inputs
-    def _on_goal(self, msg: PoseStamped) -> None:
+    def _on_goal(self, msg: PoseStamped, info: dict) -> None:
         p, o = msg.pose.position, msg.pose.orientation
         try:
             goal = goal_in_odom(msg.header.frame_id, p.x, p.y, (o.x, o.y, o.z, o.w), self.robot,
@@ -160,6 +162,7 @@ class GoalWalkerNode(Node):
             self._reject(str(exc))
             return
         replaced = self.state == FollowState.WALKING
+        self._goal_sent_ns = int(info['source_timestamp'])
         self.path = sample_plan(plan, self.cfg.sampling)
         self.follower = PathFollower(self.path, self._odom_t, self.cfg.follower, self.cfg.limits)
         self._goal_t = self._odom_t
@@ -190,10 +193,13 @@ class GoalWalkerNode(Node):
         else:
             self._finish(cmd.state, self.follower.reason, stop_walk=True, zero=True)
 
-    def _on_cmd_vel(self, msg: Twist) -> None:
+    def _on_cmd_vel(self, msg: Twist, info: dict) -> None:
         vals = (msg.linear.x, msg.linear.y, msg.angular.z)
         if vals in self._own:
             self._own.remove(vals)
+            return
+        # a command sent before the goal (still in flight when it arrived) does not override it
+        if int(info['source_timestamp']) < self._goal_sent_ns:
             return
         if self.state == FollowState.WALKING and self.cfg.walker.foreign_cmd_vel_aborts:
             self._finish(FollowState.ABORTED, f'manual /cmd_vel {vals} from another node wins',

@@ -13,7 +13,7 @@ class NodeEntry:
 
     name: str                  # entry name = expected ROS node name
     module: str
-    role: str                  # 'bridge' | 'walking' | 'logger'
+    role: str                  # 'bridge' | 'walking' | 'goal' | 'logger'
     use_sim_time: bool = True
 
 
@@ -23,6 +23,10 @@ DEFAULT_NODES: tuple[NodeEntry, ...] = (
     NodeEntry('lipm_model', 'nao_walk.nodes.lipm_model_node', 'walking'),
     NodeEntry('walking_engine', 'nao_walk.nodes.walking_engine_node', 'walking'),
     NodeEntry('kinematics', 'nao_walk.nodes.kinematics_node', 'walking'),
+    NodeEntry('goal_walker', 'nao_walk.nodes.goal_walker_node', 'goal'),
     NodeEntry('nao_logger', 'nao_logger.logger_node', 'logger'),
 )
 NODE_NAMES = tuple(n.name for n in DEFAULT_NODES)
+# started only when a scenario needs it (goal events): the default selection leaves it out
+ON_DEMAND = ('goal_walker',)
+DEFAULT_SELECTION = tuple(n for n in NODE_NAMES if n not in ON_DEMAND)

@@ -16,6 +16,8 @@ Summary definitions (all from the simulator's ground truth of the torso, ``base_
   duration [s]; per push ``phase_s`` = duration of the phase in which the push started and
   ``phase_before_s`` = median of the phases that ended in the 3 s before it (thesis Fig. 8.4:
   a lateral push lengthens the phase);
+* ``goals``: one entry per goal event, errors by ground truth
+  (:mod:`nao_walk.scenario.goal_report`), plot ``goals.png`` (plans, odometry, ground truth);
 * ``pushes[k].survived``: not fallen from the push start to ``survive_window_s`` after its end
   (None if the robot already lay before the push); ``window_complete`` False when the run ended
   before the window did.
@@ -30,6 +32,8 @@ from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
+
+from nao_walk.scenario.goal_report import GoalRecord, goal_results, plot_goal_paths
 
 CSV_HEADER = ('t_s', 'x_m', 'y_m', 'z_m', 'yaw_rad')
 GT_RATE_HZ = 100.0
@@ -66,6 +70,10 @@ class Recording:
     lipm: list[tuple[float, ...]] = field(default_factory=list)  # t, origin xy, target xy, support
     cmd: list[tuple[float, float, float, float]] = field(default_factory=list)  # t, vx, vy, wz
     pushes: list[PushRecord] = field(default_factory=list)
+    goals: list[GoalRecord] = field(default_factory=list)              # goal events as sent
+    odom: list[tuple[float, ...]] = field(default_factory=list)        # t, x, y, yaw: /odom
+    plans: list[tuple[float, list, list]] = field(default_factory=list)  # t, xs, ys: /plan
+    goal_states: list[tuple[float, str]] = field(default_factory=list)   # t, goal_walker state
 
 
 def yaw_of_quaternion(w: float, x: float, y: float, z: float) -> float:
@@ -318,5 +326,10 @@ def write_report(run_dir: Path, scenario: str, duration_s: float, rec: Recording
     summary['plots'] = {'com_origin': 'com_origin.png', 'trajectory': 'trajectory.png'}
     summary['plot_source'] = plot_com_origin(run_dir / 'com_origin.png', rec)
     plot_trajectory(run_dir / 'trajectory.png', rows, rec)
+    if rec.goals:
+        summary['goals'] = goal_results(rec.goals, rec.goal_states, rec.torso, rec.odom,
+                                        float(rows[-1, 0]))
+        plot_goal_paths(run_dir / 'goals.png', rec.goals, rec.plans, rec.odom, rec.torso)
+        summary['plots']['goals'] = 'goals.png'
     (run_dir / 'summary.json').write_text(json.dumps(summary, indent=2) + '\n')
     return summary

@@ -5,8 +5,10 @@ Out: /cmd_vel every ``CMD_PERIOD_S`` of sim time (driven by the ground-truth cyc
 10 Hz at any sim speed) and at every command change; pushes on /sim/push (WrenchStamped,
 ``frame_id = body@duration_s``, world-axis force [N]); the walking_engine start/stop services
 (std_srvs/Trigger); fault-injection kills through the :class:`~nao_walk.scenario.graph.Graph`;
-/goal_pose once at t = 0.
-In: /sim/ground_truth/* and /walk/* into a :class:`~nao_walk.scenario.report.Recording` with
+/goal_pose once at t = 0; goal events on /goal_pose (PoseStamped in their frame; while a goal is
+active the 10 Hz /cmd_vel pauses until the next cmd_vel or stop event, because goal_walker
+treats any other /cmd_vel as a manual override).
+In: /sim/ground_truth/*, /walk/*, /odom, /plan and /goal_walker/progress into a :class:`~nao_walk.scenario.report.Recording` with
 scenario time [s] (0 = first ground-truth cycle after the node is ``armed``).
 
 rclpy is imported lazily in :func:`make_runner_node`, so the CLI's --help and validation need no
@@ -18,6 +20,7 @@ import math
 import time
 from typing import TYPE_CHECKING
 
+from nao_walk.scenario.goal_report import GoalRecord
 from nao_walk.scenario.report import PushRecord, Recording, yaw_of_quaternion
 from nao_walk.scenario.graph import Graph
 from nao_walk.scenario.types import CmdVel, Event, Scenario, Timeline
@@ -37,7 +40,8 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
     """
     import rclpy  # noqa: F401
     from geometry_msgs.msg import PointStamped, PoseStamped, Twist, WrenchStamped
-    from nav_msgs.msg import Odometry
+    from diagnostic_msgs.msg import DiagnosticStatus
+    from nav_msgs.msg import Odometry, Path
     from rclpy.node import Node
     from rclpy.parameter import Parameter
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -75,6 +79,8 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
             self.pub_push = self.create_publisher(WrenchStamped, wt.PUSH, QoSProfile(depth=10))
             self.pub_goal = self.create_publisher(PoseStamped, '/goal_pose', QoSProfile(
                 depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
+            self.pub_goal_event = self.create_publisher(PoseStamped, '/goal_pose',
+                                                        QoSProfile(depth=10))
             self.clients_ = {k: self.create_client(Trigger, v)
                              for k, v in scenario.services.items()}
             self.create_subscription(Odometry, wt.GT_TORSO, self._on_torso, reliable)
@@ -87,6 +93,12 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
             self.create_subscription(Float64MultiArray, wt.LIPM, self._on_lipm, best_effort)
             self.create_subscription(String, '/walk/gait_state', self._on_gait_state, best_effort)
             self.gait_states: list[list] = []
+            self.goal_active = False
+            self.odom_pose: tuple[float, float, float] | None = None
+            self.create_subscription(Odometry, '/odom', self._on_odom, reliable)
+            self.create_subscription(Path, '/plan', self._on_plan, reliable)
+            self.create_subscription(DiagnosticStatus, '/goal_walker/progress',
+                                     self._on_goal_progress, reliable)
 
         def _rel(self, stamp) -> float | None:
             if self.t0_ns is None:
@@ -116,6 +128,24 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
                 return
             if not self.gait_states or self.gait_states[-1][1] != msg.data:
                 self.gait_states.append([round(max(self.t, 0.0), 3), msg.data])
+
+        def _on_odom(self, msg) -> None:
+            p, q = msg.pose.pose.position, msg.pose.pose.orientation
+            self.odom_pose = (p.x, p.y, yaw_of_quaternion(q.w, q.x, q.y, q.z))
+            t = self._rel(msg.header.stamp)
+            if t is not None and t >= 0 and not self.done:
+                self.rec.odom.append((t, *self.odom_pose))
+
+        def _on_plan(self, msg) -> None:
+            if self.t0_ns is not None and not self.done:
+                self.rec.plans.append((max(self.t, 0.0), [ps.pose.position.x for ps in msg.poses],
+                                       [ps.pose.position.y for ps in msg.poses]))
+
+        def _on_goal_progress(self, msg) -> None:
+            if self.t0_ns is None or self.done:
+                return
+            if not self.rec.goal_states or self.rec.goal_states[-1][1] != msg.message:
+                self.rec.goal_states.append((max(self.t, 0.0), msg.message))
 
         def _on_fallen(self, msg) -> None:
             # std_msgs/Bool has no stamp: it belongs to the latest torso cycle (same publish cycle)
@@ -161,7 +191,7 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
             self._last_progress, self._progress_xy = t, (x, y)
 
         def _publish_cmd(self) -> None:
-            if self.t0_ns is None or self.done:
+            if self.t0_ns is None or self.done or self.goal_active:
                 return
             msg = Twist()
             msg.linear.x, msg.linear.y, msg.angular.z = \
@@ -180,9 +210,27 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
             g.pose.orientation.w = math.cos(scenario.goal_pose[2] / 2)
             self.pub_goal.publish(g)
 
+        def _send_goal(self, ev: Event, t: float) -> None:
+            g = ev.goal
+            msg = PoseStamped()
+            msg.header.frame_id = g.frame
+            msg.header.stamp = self.get_clock().now().to_msg()
+            msg.pose.position.x, msg.pose.position.y = g.x_m, g.y_m
+            msg.pose.orientation.z = math.sin(g.yaw_rad / 2)
+            msg.pose.orientation.w = math.cos(g.yaw_rad / 2)
+            self.pub_goal_event.publish(msg)
+            self.goal_active = True
+            torso = self.rec.torso[-1] if self.rec.torso else None
+            self.rec.goals.append(GoalRecord(
+                t, g.x_m, g.y_m, g.yaw_rad, g.frame,
+                (torso[1], torso[2], torso[4]) if torso else None, self.odom_pose))
+            print(f'goal at t = {t:.2f} s: ({g.x_m:g}, {g.y_m:g}, {g.yaw_rad:g}) in {g.frame}',
+                  flush=True)
+
         def _execute(self, ev: Event, t: float) -> None:
             entry = {'t_s': round(t, 4), 'planned_t_s': ev.t_s, 'kind': ev.kind}
             if ev.kind in ('cmd_vel', 'stop'):
+                self.goal_active = False
                 self.cmd = ev.cmd_vel if ev.kind == 'cmd_vel' else CmdVel()
                 entry['cmd_vel'] = [self.cmd.vx_mps, self.cmd.vy_mps, self.cmd.wz_radps]
                 self._publish_cmd()
@@ -195,6 +243,9 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
                     entry['service'] = f'{client.srv_name} not available'
                     print(f'WARNING: start event at {t:.2f} s: service {client.srv_name} not '
                           f'available', flush=True)
+            if ev.kind == 'goal':
+                self._send_goal(ev, t)
+                entry['goal'] = [ev.goal.x_m, ev.goal.y_m, ev.goal.yaw_rad, ev.goal.frame]
             if ev.kind == 'kill':
                 entry['node'] = ev.node
                 entry['killed'] = graph.kill(ev.node, t)

@@ -18,7 +18,8 @@ Scenario YAML (``config/scenarios/<name>.yaml`` or any path)::
     sim: {noise_enabled: true, dead_time_s: 0.04}    # sim_bridge parameter overrides (keys of
                                     # config/sim.yaml scalars/lists, type-checked against them)
     params: {walking_engine: {...}} # parameter overrides of other nodes (scalars / lists)
-    nodes: [sim_bridge, nao_logger] # subset of DEFAULT_NODES to start (default: all)
+    nodes: [sim_bridge, nao_logger] # subset of DEFAULT_NODES to start (default: all; goal_walker
+                                    # only when the timeline has a goal event)
     survive_window_s: 3.0           # a push is survived when not fallen this long after its end
     goal_pose: {x_m: 4.0, y_m: 0.0, yaw_rad: 0.0}   # optional, published once on /goal_pose
     services: {start: /walk/start, stop: /walk/stop}   # std_srvs/Trigger of walking_engine
@@ -28,6 +29,10 @@ Scenario YAML (``config/scenarios/<name>.yaml`` or any path)::
       - {t_s: 12.0, push: {force_N: 30, duration_s: 0.1, direction: lateral_left, body: base_link}}
       - {t_s: 22.0, stop: true}     # cmd_vel 0 and calls services.stop
       - {t_s: 15.0, kill: kinematics}   # fault injection: SIGKILL that node (not sim_bridge)
+      - {t_s: 3.0, goal: {x_m: 1.5, y_m: 0.5, yaw_rad: 1.57, frame: base_footprint}}
+                                    # a PoseStamped on /goal_pose for goal_walker; frame odom
+                                    # (default) or base_footprint (relative to the robot then);
+                                    # the runner sends no /cmd_vel until the next cmd_vel/stop
 
 Push direction: a name = where the robot is pushed to, in its heading frame (yaw of the torso at
 the push; x forward, y left): ``lateral_left`` +y, ``lateral_right`` -y, ``forward`` +x,
@@ -43,15 +48,17 @@ from typing import Any, Iterable
 
 import yaml
 
+from nao_walk.scenario.node_table import DEFAULT_SELECTION
 from nao_walk.scenario.launch import (DEFAULT_NODES, NODE_NAMES, NodeEntry, child_env,
                                       default_runs_dir, node_command, node_parameters,
                                       params_yaml, random_domain_id, run_dir_name, select_nodes,
                                       wall_timeout_s)
-from nao_walk.scenario.types import DEFAULT_SERVICES, CmdVel, Event, Push, Scenario, Timeline
+from nao_walk.scenario.types import (DEFAULT_SERVICES, CmdVel, Event, GoalCommand, Push, Scenario,
+                                     Timeline)
 
 __all__ = [
     # scenario_types
-    'DEFAULT_SERVICES', 'CmdVel', 'Push', 'Event', 'Scenario', 'Timeline',
+    'DEFAULT_SERVICES', 'CmdVel', 'Push', 'Event', 'GoalCommand', 'Scenario', 'Timeline',
     # scenario_launch
     'NodeEntry', 'DEFAULT_NODES', 'NODE_NAMES', 'select_nodes', 'node_parameters', 'params_yaml',
     'node_command', 'random_domain_id', 'child_env', 'wall_timeout_s', 'run_dir_name',
@@ -76,7 +83,8 @@ DIRECTIONS: dict[str, tuple[float, float, float]] = {
 CLOCK_MODES = ('lockstep', 'realtime')
 TOP_KEYS = {'name', 'description', 'duration_s', 'clock_mode', 'realtime_factor', 'sim', 'params',
             'nodes', 'survive_window_s', 'goal_pose', 'services', 'timeline'}
-ACTIONS = ('cmd_vel', 'push', 'stop', 'start', 'kill')
+ACTIONS = ('cmd_vel', 'push', 'stop', 'start', 'kill', 'goal')
+GOAL_FRAMES = ('odom', 'base_footprint')
 
 
 # ------------------------------------------------------------------------------- parsing helpers
@@ -140,6 +148,19 @@ def _push(raw: Any, where: str) -> Push:
     return Push(force, duration, name, vec, frame, body.strip())
 
 
+def _goal(raw: Any, where: str) -> GoalCommand:
+    m = _mapping(raw, where, ('x_m', 'y_m', 'yaw_rad', 'frame'))
+    for key in ('x_m', 'y_m'):
+        if key not in m:
+            raise ScenarioError(f'{where}: missing {key}')
+    frame = m.get('frame', 'odom')
+    if frame not in GOAL_FRAMES:
+        raise ScenarioError(f'{where}.frame: expected one of {", ".join(GOAL_FRAMES)}, '
+                            f'got {frame!r}')
+    return GoalCommand(_number(m['x_m'], f'{where}.x_m'), _number(m['y_m'], f'{where}.y_m'),
+                       _number(m.get('yaw_rad', 0.0), f'{where}.yaw_rad'), frame)
+
+
 def _event(raw: Any, index: int, duration_s: float) -> Event:
     where = f'timeline[{index}]'
     m = _mapping(raw, where, ('t_s',) + ACTIONS)
@@ -157,6 +178,8 @@ def _event(raw: Any, index: int, duration_s: float) -> Event:
         return Event(t, kind, cmd_vel=_cmd_vel(m[kind], f'{where}.cmd_vel'), index=index)
     if kind == 'push':
         return Event(t, kind, push=_push(m[kind], f'{where}.push'), index=index)
+    if kind == 'goal':
+        return Event(t, kind, goal=_goal(m[kind], f'{where}.goal'), index=index)
     if kind == 'kill':
         if m[kind] not in NODE_NAMES or m[kind] == 'sim_bridge':
             raise ScenarioError(f'{where}.kill: expected a node name other than sim_bridge '
@@ -240,7 +263,8 @@ def parse_scenario(data: Any, default_name: str = 'scenario') -> Scenario:
     params = {}
     for node, raw in _mapping(m.get('params', {}) or {}, 'params', NODE_NAMES).items():
         params[node] = _params(raw or {}, f'params.{node}')
-    nodes = m.get('nodes', list(NODE_NAMES))
+    has_goal = any(ev.kind == 'goal' for ev in events)
+    nodes = m.get('nodes', list(NODE_NAMES if has_goal else DEFAULT_SELECTION))
     if not isinstance(nodes, list) or not all(isinstance(n, str) for n in nodes):
         raise ScenarioError(f'nodes: expected a list of node names, got {nodes!r}')
     unknown = [n for n in nodes if n not in NODE_NAMES]
@@ -249,6 +273,8 @@ def parse_scenario(data: Any, default_name: str = 'scenario') -> Scenario:
     if 'sim_bridge' not in nodes:
         raise ScenarioError('nodes: sim_bridge is required (it is the clock)')
     for ev in events:
+        if ev.kind == 'goal' and 'goal_walker' not in nodes:
+            raise ScenarioError(f'timeline[{ev.index}].goal: needs goal_walker in nodes')
         if ev.kind == 'kill' and ev.node not in nodes:
             raise ScenarioError(f'timeline[{ev.index}].kill: {ev.node} is not in nodes')
     window = _number(m.get('survive_window_s', 3.0), 'survive_window_s', nonneg=True)

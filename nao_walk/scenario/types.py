@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Iterable
 
-from nao_walk.scenario.node_table import NODE_NAMES
+from nao_walk.scenario.node_table import DEFAULT_SELECTION
 
 DEFAULT_SERVICES = {'start': '/walk/start', 'stop': '/walk/stop'}   # std_srvs/Trigger services
 
@@ -60,13 +60,24 @@ class Push:
 
 
 @dataclass(frozen=True)
+class GoalCommand:
+    """A goal pose for ``goal_walker`` [m, m, rad] in ``frame`` ('odom' or 'base_footprint')."""
+
+    x_m: float
+    y_m: float
+    yaw_rad: float = 0.0
+    frame: str = 'odom'
+
+
+@dataclass(frozen=True)
 class Event:
-    """One timeline entry: exactly one of cmd_vel / push / stop / start / kill."""
+    """One timeline entry: exactly one of cmd_vel / push / stop / start / kill / goal."""
 
     t_s: float
     kind: str
     cmd_vel: CmdVel | None = None
     push: Push | None = None
+    goal: GoalCommand | None = None
     node: str = ''             # kill: the node to SIGKILL
     index: int = 0             # position in the file (stable order at equal times)
 
@@ -83,7 +94,7 @@ class Scenario:
     realtime_factor: float = 1.0
     sim: dict[str, Any] = field(default_factory=dict)
     params: dict[str, dict[str, Any]] = field(default_factory=dict)
-    nodes: tuple[str, ...] = NODE_NAMES
+    nodes: tuple[str, ...] = DEFAULT_SELECTION
     survive_window_s: float = 3.0
     goal_pose: tuple[float, float, float] | None = None
     services: dict[str, str] = field(default_factory=lambda: dict(DEFAULT_SERVICES))
@@ -111,7 +122,8 @@ class Scenario:
         switch back to zero (stop / zero cmd_vel), or the end; None if never walking."""
         begin = end = None
         for ev in self.events:
-            moving = ev.kind == 'start' or (ev.kind == 'cmd_vel' and not ev.cmd_vel.is_zero)
+            moving = ev.kind in ('start', 'goal') or (ev.kind == 'cmd_vel'
+                                                      and not ev.cmd_vel.is_zero)
             if moving and begin is None:
                 begin = ev.t_s
             if begin is not None:
