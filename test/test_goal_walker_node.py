@@ -162,10 +162,14 @@ def test_base_footprint_goal_is_relative_to_the_robot_and_replans(h):
     assert h.spin_until(lambda: h.plans, 5.0)
     end = h.plans[-1].poses[-1].pose.position
     assert (end.x, end.y) == pytest.approx((1.0, 2.0), abs=0.05)
+    assert h.spin_until(lambda: h.dut.robot.y > 1.1, 10.0)
     h.goal(0.0, 0.5, 0.0, frame='base_footprint')   # new goal replaces the old one
     assert h.spin_until(lambda: len(h.plans) == 2, 5.0)
     start, end = h.plans[-1].poses[0].pose.position, h.plans[-1].poses[-1].pose.position
-    assert math.hypot(start.x - h.dut.robot.x, start.y - h.dut.robot.y) < 0.1
+    first = h.plans[0].poses[0].pose.position
+    # planned from where the robot is now (it moves up to 0.6 m per wall second here)
+    assert math.hypot(start.x - first.x, start.y - first.y) > 0.01
+    assert math.hypot(start.x - h.dut.robot.x, start.y - h.dut.robot.y) < 0.5
     assert h.spin_until(lambda: any('replaces the active goal' in line for line in h.logs), 2.0)
 
 
