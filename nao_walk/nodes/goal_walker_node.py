@@ -44,7 +44,8 @@ from rclpy.node import Node
 from std_srvs.srv import Trigger
 
 from nao_walk.description.resources import load_config
-from nao_walk.nodes.ros_io import CONTROL_QOS, declare_section, spin_node, stamp_s
+from nao_walk.interfaces.stamps import stamp_to_s
+from nao_walk.nodes.ros_io import CONTROL_QOS, declare_section, spin_node
 from nao_walk.planning.goal_config import SECTIONS, GoalConfig, goal_config_from_dict
 from nao_walk.planning.legged_plan import Plan, best_plan
 from nao_walk.planning.path_follower import FollowCommand, FollowState, PathFollower
@@ -182,7 +183,7 @@ class GoalWalkerNode(Node):
             return
         self.robot = Pose2D(p.x, p.y, yaw_from_quaternion(o.x, o.y, o.z, o.w))
         self.odom_count += 1
-        self._odom_t = stamp_s(msg.header.stamp)
+        self._odom_t = stamp_to_s(msg.header.stamp)
         self._last_odom_wall = self._now_s()
         if self.state != FollowState.WALKING or self.follower is None:
             return
