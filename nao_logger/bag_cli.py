@@ -78,7 +78,8 @@ def _cmd_replay(a) -> int:
 
 def _cmd_analyze(a) -> int:
     from nao_logger.analyze_bag import analyze, format_summary
-    summary = analyze(a.bag, a.output, push_threshold_n=a.push_threshold, before_s=a.before, after_s=a.after)
+    summary = analyze(a.bag, a.output, push_threshold_n=a.push_threshold, before_s=a.before, after_s=a.after,
+                      t0_s=a.t0)
     print(format_summary(summary))
     return 0
 
@@ -87,8 +88,8 @@ def _cmd_repair(a) -> int:
     from nao_logger.repair import repair
     r = repair(a.bag, dry_run=a.dry_run)
     print(f'{r.bag}: {len(r.files)} files, {r.messages} messages'
+          + ''.join(f'; {name}: truncated, salvaged {n} messages' for name, n in r.salvaged.items())
           + (f'; corrupt: {r.corrupt}' if r.corrupt else '')
-          + (f'; removed unfinished: {r.removed_open}' if r.removed_open else '')
           + (' (dry run)' if a.dry_run else ''))
     return 0
 
@@ -142,8 +143,10 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument('--push-threshold', type=float, default=1.0, help='|F| above which a push is counted [N]')
     s.add_argument('--before', type=float, default=2.0, help='window before a push [s]')
     s.add_argument('--after', type=float, default=4.0, help='window after a push [s]')
+    s.add_argument('--t0', type=float, default=None,
+                   help='scenario start in bag time [s] (default: the run directory\'s summary.json, else first /cmd_vel)')
     s.set_defaults(func=_cmd_analyze)
-    s = sub.add_parser('repair', help='rebuild metadata.yaml from the MCAP files present')
+    s = sub.add_parser('repair', help='reindex: salvage truncated MCAP files, rebuild summaries and metadata.yaml')
     s.add_argument('bag')
     s.add_argument('--dry-run', action='store_true')
     s.set_defaults(func=_cmd_repair)

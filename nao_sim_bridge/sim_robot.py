@@ -30,7 +30,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from nao_walk.description.resources import load_config
+from nao_walk.description.names import standing_posture
 from nao_walk.description.robot_model import JOINT_NAMES
 from nao_sim_bridge.dcm_engine import Channel, CommandResult, DcmEngine, Mode
 from nao_sim_bridge.dead_time import DeadTimeQueue
@@ -38,7 +38,8 @@ from nao_sim_bridge.ground_truth import ContactReader, GroundTruth, is_fallen, r
 from nao_sim_bridge.ground_truth import torso_tilt
 from nao_sim_bridge.sensors import SensorNoise
 from nao_sim_bridge.sim_config import SimConfig
-from nao_sim_bridge.sim_model import FSR_NAMES, ServoBank, SimModel, build
+from nao_sim_bridge.sim_model import ServoBank, SimModel, build
+from nao_walk.description.names import FSR_NAMES
 
 Array = NDArray[np.float64]
 N_JOINTS = len(JOINT_NAMES)
@@ -59,10 +60,6 @@ class SensorFrame:
     fsr: Array              # (8,) cell forces [N] LFsrFL..RFsrRR
 
 
-def standing_posture() -> Array:
-    """26-vector of ``config/robot.yaml`` standing_posture.joints_rad (JOINT_NAMES order)."""
-    joints = load_config('robot')['standing_posture']['joints_rad']
-    return np.array([float(joints[n]) for n in JOINT_NAMES])
 
 
 class SimRobot:
@@ -165,7 +162,7 @@ class SimRobot:
         if abs(t0 - self.time_s) <= STAMP_RESOLUTION_S:
             # a stamp is integer nanoseconds: the stamp of this cycle converted back to seconds
             # can land a rounding error after the engine time, which would delay an answer
-            # "at now" by a whole cycle (27 % of the lockstep answers did, 2026-12-13)
+            # "at now" by a whole cycle (27 % of the lockstep answers did)
             t0 = self.time_s
         res = self.engine.command_trajectory(names, times_from_start, values, t0, mode, channel)
         if res.accepted:
@@ -179,6 +176,16 @@ class SimRobot:
         dropped, the values act from now on, then the dead time), but vectorised: it re-anchors
         the engine with ``DcmEngine.reset`` (~30 us instead of a 26-joint command). Values
         outside the joint limits / 0..1 are clamped; +-inf or a wrong length rejects it."""
+        if (isinstance(positions, np.ndarray) and positions.shape == (N_JOINTS,)
+                and isinstance(stiffness, (float, int)) and not isinstance(stiffness, bool)):
+            # the per-cycle path of a controller: one checked vector, no NaN to merge
+            values = np.empty(2 * N_JOINTS)
+            values[:N_JOINTS] = positions
+            values[N_JOINTS:] = stiffness
+            if np.isfinite(values).all():
+                res = self.engine.hold(values)
+                self._touch()
+                return res
         q_cur, s_cur = self.engine.current()
         try:
             q = q_cur if positions is None else np.array(positions, dtype=float).reshape(N_JOINTS)

@@ -11,9 +11,9 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Iterable
 
-from nao_walk.scenario.node_table import NODE_NAMES
+from nao_walk.interfaces.push import PushFrame
+from nao_walk.scenario.node_table import DEFAULT_SELECTION
 
-DEFAULT_SERVICES = {'start': '/walk/start', 'stop': '/walk/stop'}   # std_srvs/Trigger services
 
 
 @dataclass(frozen=True)
@@ -54,19 +54,34 @@ class Push:
         c, s = math.cos(yaw_rad), math.sin(yaw_rad)
         return (c * x - s * y, s * x + c * y, z)
 
+    def force_vector(self) -> tuple[float, float, float]:
+        """Force [N] in the push's own axes (``frame``: heading or world)."""
+        return tuple(self.force_N * v for v in self.vector)
+
     def frame_id(self) -> str:
-        """WrenchStamped header.frame_id understood by the bridge: ``body@duration_s``."""
-        return f'{self.body}@{self.duration_s!r}'
+        """WrenchStamped header.frame_id understood by the bridge (:mod:`nao_walk.interfaces.push`)."""
+        return PushFrame(self.body, self.duration_s, self.frame).frame_id()
+
+
+@dataclass(frozen=True)
+class GoalCommand:
+    """A goal pose for ``goal_walker`` [m, m, rad] in ``frame`` ('odom' or 'base_footprint')."""
+
+    x_m: float
+    y_m: float
+    yaw_rad: float = 0.0
+    frame: str = 'odom'
 
 
 @dataclass(frozen=True)
 class Event:
-    """One timeline entry: exactly one of cmd_vel / push / stop / start / kill."""
+    """One timeline entry: exactly one of cmd_vel / push / stop / start / kill / goal."""
 
     t_s: float
     kind: str
     cmd_vel: CmdVel | None = None
     push: Push | None = None
+    goal: GoalCommand | None = None
     node: str = ''             # kill: the node to SIGKILL
     index: int = 0             # position in the file (stable order at equal times)
 
@@ -83,10 +98,9 @@ class Scenario:
     realtime_factor: float = 1.0
     sim: dict[str, Any] = field(default_factory=dict)
     params: dict[str, dict[str, Any]] = field(default_factory=dict)
-    nodes: tuple[str, ...] = NODE_NAMES
+    nodes: tuple[str, ...] = DEFAULT_SELECTION
     survive_window_s: float = 3.0
     goal_pose: tuple[float, float, float] | None = None
-    services: dict[str, str] = field(default_factory=lambda: dict(DEFAULT_SERVICES))
 
     @property
     def pushes(self) -> list[Event]:
@@ -111,7 +125,8 @@ class Scenario:
         switch back to zero (stop / zero cmd_vel), or the end; None if never walking."""
         begin = end = None
         for ev in self.events:
-            moving = ev.kind == 'start' or (ev.kind == 'cmd_vel' and not ev.cmd_vel.is_zero)
+            moving = ev.kind in ('start', 'goal') or (ev.kind == 'cmd_vel'
+                                                      and not ev.cmd_vel.is_zero)
             if moving and begin is None:
                 begin = ev.t_s
             if begin is not None:
