@@ -175,9 +175,16 @@ def _progress(label: str, i: int, n: int, t0: float) -> None:
           file=sys.stderr, flush=True)
 
 
-def run_battery(cfg: dict, strategies: list[str], runner: Runner) -> dict:
-    """All cases of the battery; returns {'walk': [...], 'push': [...], 'trace': [...]}."""
+def run_battery(cfg: dict, strategies: list[str], runner: Runner,
+                partial: Path | None = None) -> dict:
+    """All cases of the battery; returns {'walk': [...], 'push': [...], 'trace': [...]}. With
+    ``partial``, the results so far are written there after each stage (a crash keeps them)."""
+    def save(**stage) -> None:
+        if partial is not None:
+            partial.write_text(json.dumps(stage, default=str), encoding='utf-8')
+
     walk = runner.run(walk_cases(cfg, strategies), 'walk')
+    save(walk=walk)
     alive = {(s, vx, d, seed) for s in strategies for vx in cfg['push_modes']
              for d in cfg['directions'] for seed in cfg['push_seeds']}
     pushes, passed = [], {}
@@ -194,6 +201,7 @@ def run_battery(cfg: dict, strategies: list[str], runner: Runner) -> dict:
                 passed[k] = level
             else:
                 alive.discard(k)
+        save(walk=walk, push=pushes)
         if not alive:
             break
     trace = [] if cfg.get('no_trace') else runner.run(trace_cases(strategies), 'trace', trace=True)
@@ -273,7 +281,7 @@ def main(argv: list[str] | None = None) -> int:
     runner = Runner(args.jobs, args.ray)
     t0 = time.perf_counter()
     try:
-        results = run_battery(cfg, args.strategies, runner)
+        results = run_battery(cfg, args.strategies, runner, out / 'partial.json')
     finally:
         runner.close()
     rows = table(cfg, args.strategies, results)
