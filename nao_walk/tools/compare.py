@@ -14,7 +14,7 @@ in process with SimRobot -- what the node graph computes):
   direction, seed) passes a level if every phase survives it; reported: the smallest over
   directions and seeds of the largest level passed (0 = none);
 - ZMP margin (median, 5th percentile over the cycles) and energy per metre of the 0.2 m/s runs
-  (mean over seeds); compute per cycle (median walking-model update and whole controller [us]).
+  (mean over seeds; a strategy that fell at 0.2 m/s: its max stable speed, else in place); compute per cycle (median walking-model update and whole controller [us]).
 
 Output: ``<runs-dir>/<UTC>_compare/`` with compare.md (table + command), compare.json (config,
 every case's metrics, table) and PNGs (bar charts of the table; CoM/ZMP traces of one lateral
@@ -242,7 +242,11 @@ def table(cfg: dict, strategies: list[str], results: dict) -> list[dict]:
             levels = [passed.get((s, vx, d, seed), 0.0) for d in cfg['directions']
                       for seed in cfg['push_seeds']]
             row[f'push_{vx:g}_Ns'] = float(min(levels)) if levels else math.nan
-        ref = by_v.get(0.2) or by_v.get(max(by_v)) or []
+        # margin and energy of the 0.2 m/s runs; if one fell there, of the fastest speed that
+        # every seed walked (falls would count their last, tipping cycles)
+        ref_v = 0.2 if all(r['survived'] for r in by_v.get(0.2, [{'survived': False}])) \
+            else (max_v if max_v > 0 else 0.0)
+        ref = by_v.get(ref_v, [])
         row['margin_ref_vx'] = ref[0]['case']['vx'] if ref else math.nan
         row['zmp_margin_median_mm'] = 1e3 * _mean([r['zmp_margin_median_m'] for r in ref])
         row['zmp_margin_p5_mm'] = 1e3 * _mean([r['zmp_margin_p5_m'] for r in ref])

@@ -16,6 +16,7 @@ COLUMNS = [  # (key, header, format)
     ('drift_mps', 'in-place drift [m/s]', '{:.3f}'),
     ('push_0_Ns', 'push in place [N s]', '{:.1f}'),
     ('push_0.2_Ns', 'push @0.2 [N s]', '{:.1f}'),
+    ('margin_ref_vx', 'margin/energy @ [m/s]', '{:.1f}'),
     ('zmp_margin_median_mm', 'ZMP margin median [mm]', '{:.1f}'),
     ('zmp_margin_p5_mm', 'ZMP margin p5 [mm]', '{:.1f}'),
     ('energy_j_per_m', 'energy [J/m]', '{:.0f}'),
@@ -74,7 +75,8 @@ def write_report(out: Path, command: str, cfg: dict, rows: list[dict], results: 
         markdown_table(rows), '',
         'Push columns: smallest over directions and seeds of the largest impulse survived at '
         'every push phase (0 = the first level fell). ZMP margin and energy: runs at '
-        '0.2 m/s (mean over seeds). Compute: median per cycle on this machine.', ''])
+        'the speed in "margin/energy @" (0.2 m/s, or the max stable speed if the strategy fell '
+        'at 0.2; mean over seeds). Compute: median per cycle on this machine.', ''])
     (out / 'compare.md').write_text(md, encoding='utf-8')
     traces = results.get('trace', [])
     slim = {k: [{kk: vv for kk, vv in r.items() if kk != 'trace'} for r in v]
