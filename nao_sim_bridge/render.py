@@ -84,7 +84,7 @@ class FrameRenderer:
             geom = scene.geoms[scene.ngeom]
             mujoco.mjv_initGeom(geom, mujoco.mjtGeom.mjGEOM_ARROW, np.zeros(3), np.zeros(3), np.eye(3).ravel(),
                                 np.array([0.9, 0.1, 0.1, 1.0], dtype=np.float32))
-            mujoco.mjv_connector(geom, mujoco.mjtGeom.mjGEOM_ARROW, 0.012, np.asarray(tail, float),
+            mujoco.mjv_connector(geom, mujoco.mjtGeom.mjGEOM_ARROW, 0.02, np.asarray(tail, float),
                                  np.asarray(head, float))
             scene.ngeom += 1
         return self.renderer.render().copy()
@@ -217,9 +217,10 @@ def _arrows(run: BagRun, t: int, model: mujoco.MjModel, data: mujoco.MjData) -> 
 
 
 def render_bag(bag: str | Path, out: str | Path, *, fps: float = 25.0, width: int = 640, height: int = 480,
-               png_at_s: list[float] = ()) -> tuple[Path, list[Path]]:
+               png_at_s: list[float] = (), t0_s: float | None = None) -> tuple[Path, list[Path]]:
     """Render the recorded run into ``out`` (.mp4 or a frame directory); also PNGs at ``png_at_s``
-    [s after the first torso sample] next to it. Returns (video path, PNG paths)."""
+    [s after ``t0_s``, the scenario start in bag time; default the first torso sample] next to it.
+    Returns (video path, PNG paths)."""
     from nao_sim_bridge.sim_config import SimConfig
     from nao_sim_bridge.sim_model import build
     run = read_bag_run(bag)
@@ -228,8 +229,9 @@ def render_bag(bag: str | Path, out: str | Path, *, fps: float = 25.0, width: in
     qpos_of = dict(zip(sim.joint_names, (int(a) for a in sim.qpos_adr)))
     recorder = RunRecorder(model, out, fps=fps, width=width, height=height)
     t0, t_end = run.torso[0][0], run.torso[-1][0]
+    origin = int(t0_s * 1e9) if t0_s is not None else t0
     step = int(1e9 / fps)
-    wanted = sorted(int(t0 + s * 1e9) for s in png_at_s)
+    wanted = sorted(int(origin + s * 1e9) for s in png_at_s)
     pngs: list[Path] = []
     it, ij = 0, 0
     free = sim.free_qpos_adr
@@ -248,7 +250,7 @@ def render_bag(bag: str | Path, out: str | Path, *, fps: float = 25.0, width: in
         rgb = recorder.add(data, _arrows(run, t, model, data))
         while wanted and wanted[0] <= t:
             wanted.pop(0)
-            pngs.append(write_png(Path(out).with_name(f'{Path(out).stem}_t{(t - t0) / 1e9:06.2f}s.png'), rgb))
+            pngs.append(write_png(Path(out).with_name(f'{Path(out).stem}_t{(t - origin) / 1e9:06.2f}s.png'), rgb))
         t += step
     return recorder.close(), pngs
 
@@ -260,14 +262,17 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument('png', help='output PNG path (with --bag: the .mp4)')
     parser.add_argument('--bag', default='', help='render this recorded run into the output .mp4')
     parser.add_argument('--png-at', type=float, action='append', default=[],
-                        help='with --bag: also save the frame at this time [s after the start] as PNG')
+                        help='with --bag: also save the frame at this time [s after --t0] as PNG')
+    parser.add_argument('--t0', type=float, default=None,
+                        help='with --bag: scenario start in bag time [s] (default: the first torso sample)')
     parser.add_argument('--seconds', type=float, default=1.0, help='sim time before the shot')
     parser.add_argument('--record', default='', help='also record every 4th cycle here')
     parser.add_argument('--width', type=int, default=640)
     parser.add_argument('--height', type=int, default=480)
     args = parser.parse_args(argv)
     if args.bag:
-        video, pngs = render_bag(args.bag, args.png, width=args.width, height=args.height, png_at_s=args.png_at)
+        video, pngs = render_bag(args.bag, args.png, width=args.width, height=args.height, png_at_s=args.png_at,
+                                 t0_s=args.t0)
         print('wrote', video, *pngs)
         return
     from nao_sim_bridge.sim_robot import SimRobot

@@ -45,3 +45,27 @@ def test_run_recorder_png_frames(robot, tmp_path):
         rec.add(robot.data)
     out = rec.close()
     assert rec.mode == 'png' and len(sorted(out.glob('frame_*.png'))) == 3
+
+
+def test_render_bag_writes_mp4_and_draws_the_push(tmp_path):
+    """A recorded run (synthetic walking bag: torso pose + a lateral push at 0.5 s) to mp4 + PNG frames."""
+    import imageio_ffmpeg
+
+    from nao_logger.synthetic import walking_bag
+    from nao_sim_bridge.render import read_bag_run, render_bag
+    bag = walking_bag(tmp_path / 'bags', duration_s=1.0, push_t_s=0.5, frontal_push_t_s=100.0)
+    run = read_bag_run(bag)
+    assert len(run.torso) == 100 and len(run.pushes) == 10 and run.pushes[0][3] == 'base_link'
+    try:
+        video, pngs = render_bag(bag, tmp_path / 'run.mp4', fps=10, width=160, height=120,
+                                 png_at_s=[0.2, 0.52])
+    except RenderError as exc:
+        pytest.skip(str(exc))
+    assert video == tmp_path / 'run.mp4' and video.stat().st_size > 1000
+    frames = list(imageio_ffmpeg.read_frames(str(video)))
+    assert len(frames) - 1 == 10                    # metadata + 10 frames (0.0 .. 0.9 s at 10 fps)
+    import matplotlib.image as mpimg
+    before, during = (np.asarray(mpimg.imread(p))[..., :3] for p in pngs)
+    def red(img):
+        return int(((img[..., 0] > 0.6) & (img[..., 1] < 0.3) & (img[..., 2] < 0.3)).sum())
+    assert red(before) == 0 and red(during) > 10     # the push arrow appears while the push acts

@@ -122,7 +122,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     return p.parse_args(argv)
 
 
-def _render_video(run_dir: Path, bags: list[str], pushes: list) -> None:
+def _render_video(run_dir: Path, bags: list[str], pushes: list, sim_start_s: float | None) -> None:
     """``<run>/run.mp4`` from the first bag (a frame PNG 50 ms into the first push); failures only warn."""
     if not bags:
         print('nao_scenario: --video: no bag recorded, no video', flush=True)
@@ -131,6 +131,8 @@ def _render_video(run_dir: Path, bags: list[str], pushes: list) -> None:
            str(run_dir / 'run.mp4')]
     for push in pushes[:1]:
         cmd += ['--png-at', f'{push["time_s"] + 0.05:.3f}']
+    if sim_start_s is not None:
+        cmd += ['--t0', f'{sim_start_s:.9f}']
     env = dict(os.environ, MUJOCO_GL=os.environ.get('MUJOCO_GL', 'egl'))
     with open(run_dir / 'logs' / 'render.log', 'wb') as log:
         rc = subprocess.call(cmd, env=env, stdout=log, stderr=subprocess.STDOUT)
@@ -270,7 +272,7 @@ def main(args: list[str] | None = None) -> int:
     except ReportError as exc:
         failure = failure or f'report: {exc}'
     if opts.video:
-        _render_video(run_dir, extra['bag'], summary.get('pushes', []))
+        _render_video(run_dir, extra['bag'], summary.get('pushes', []), extra['sim_start_s'])
     if failure:
         print(f'FAILED: {failure}', flush=True)
     print(run_dir, flush=True)
