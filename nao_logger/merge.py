@@ -1,18 +1,19 @@
 """``nao_bag merge``: copy a segmented bag into a bag with ONE MCAP file (for tools that open single files).
 
-``ros2 bag play``, rosbags and Foxglove (several files at once) read the segmented directory directly;
-PlotJuggler and the ``mcap`` CLI open one ``.mcap`` at a time, so merging helps there. The output is a new
+``ros2 bag play``, rosbags and Foxglove (several files at once) read a split bag directly; PlotJuggler and
+the ``mcap`` CLI open one ``.mcap`` at a time, so merging helps there (the logger splits only when
+``max_bag_size_mb`` / ``max_bag_duration_s`` are set). The output is a new
 rosbag2 directory (default ``<bag>_merged``) with ``<name>.mcap`` + metadata.yaml; messages are copied as
-raw CDR in time order with their definitions, RIHS01 hashes and offered QoS; zstd chunks.
+raw CDR in time order with their definitions, RIHS01 hashes and offered QoS; zstd chunks; metadata as
+``nao_logger`` writes it (rosbag2 Jazzy layout, :mod:`nao_logger.bag_meta`).
 """
 from __future__ import annotations
 
 from pathlib import Path
 
-from rosbags.rosbag2 import StoragePlugin, Writer
-from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
-
+from nao_logger.bag_meta import FileEntry, TopicInfo, bag_metadata, embedded_record, write_metadata
 from nao_logger.bag_read import BagError, open_bag
+from nao_logger.mcap_file import McapFile
 
 
 class MergeError(RuntimeError):
@@ -27,25 +28,38 @@ def merge(bag: str | Path, out: str | Path | None = None) -> tuple[Path, int]:
         raise MergeError(f'{out} exists already, not overwriting')
     count = 0
     with open_bag(bag) as reader:
-        writer = Writer(out, version=8, storage_plugin=StoragePlugin.MCAP)
-        writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
-        writer.open()
+        out.mkdir(parents=True)
+        mcap = McapFile(out / f'{out.name}_0.mcap')
         try:
-            conns = {}
+            topics: dict[str, tuple[TopicInfo, int]] = {}
+            schemas: dict[str, int] = {}
+            channel: dict[int, str] = {}
             for c in reader.connections:
-                key = (c.topic, c.msgtype)
-                if key not in conns:
-                    conns[key] = writer.add_connection(
-                        c.topic, c.msgtype, msgdef=c.msgdef.data, rihs01=c.digest,
-                        offered_qos_profiles=list(getattr(c.ext, 'offered_qos_profiles', []) or []))
+                if c.topic not in topics:
+                    info = TopicInfo(c.topic, c.msgtype, c.msgdef.data, c.digest,
+                                     list(getattr(c.ext, 'offered_qos_profiles', []) or []))
+                    if c.msgtype not in schemas:
+                        schemas[c.msgtype] = mcap.add_schema(c.msgtype, info.schema_encoding, info.msgdef.encode())
+                    topics[c.topic] = (info, mcap.add_channel(c.topic, 'cdr', schemas[c.msgtype],
+                                                              info.channel_metadata()))
+                channel[c.id] = c.topic
+            counts = {name: 0 for name in topics}
             for c, t_ns, raw in reader.messages():
-                writer.write(conns[(c.topic, c.msgtype)], t_ns, raw)
+                topic = channel[c.id]
+                mcap.add_message(topics[topic][1], t_ns, bytes(raw))
+                counts[topic] += 1
                 count += 1
+            mcap.flush()
+            entry = FileEntry(mcap.path.name, mcap.t_min, mcap.t_max, mcap.message_count)
+            metadata = bag_metadata([entry], [(info, counts[name]) for name, (info, _cid) in topics.items()],
+                                    {'merged_from': bag.name})
+            mcap.set_metadata('rosbag2', embedded_record(metadata))
+            mcap.close()
+            write_metadata(out, metadata)
         except BagError:
-            writer.abort()
+            mcap.abort()
             raise
         except Exception as err:  # noqa: BLE001
-            writer.abort()
+            mcap.abort()
             raise MergeError(f'merging {bag} failed: {err}') from err
-        writer.close()
     return out, count
