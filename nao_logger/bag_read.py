@@ -1,6 +1,7 @@
 """Reading our bags: open with clear errors, iterate decoded messages, extract field series.
 
-Times: ``t_ns`` is the bag (log) time = receive time on the logger's node clock (sim time with use_sim_time).
+Times: ``t_ns`` is the bag (log) time: the header stamp where the message has one, else the logger's node
+clock at receipt (sim time with use_sim_time); see :mod:`nao_logger.stamps`.
 """
 from __future__ import annotations
 
