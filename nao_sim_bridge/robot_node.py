@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 import signal
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -59,7 +59,7 @@ class RobotSample:
     battery_charge: float      # 0..1 (NaN = not reported)
     battery_current_a: float
     charging: bool
-    joint_effort: Array = np.zeros(0)   # never reported (JointState.effort stays empty)
+    joint_effort: Array = field(default_factory=lambda: np.zeros(0))   # not reported: effort empty
 
 
 STOP = {'requested': False, 'signal': ''}

@@ -129,9 +129,10 @@ class LolaBridgeNode(RobotBridgeNode):
             out = core.output(s.angles)
             if out.safety.state != state:
                 state = out.safety.state
-                log = self.get_logger().warning if state in ('hold', 'ramp_down', 'off') \
-                    else self.get_logger().info
-                log(f'safety: {state} ({out.safety.reason})')
+                if state in ('hold', 'ramp_down', 'off'):
+                    self.get_logger().warning(f'safety: {state} ({out.safety.reason})')
+                else:
+                    self.get_logger().info(f'safety: {state} ({out.safety.reason})')
             if not self.dry_run:
                 self.client.send(encode_actuators(out.positions, out.stiffness))
             if cycle % diag_every == 0:

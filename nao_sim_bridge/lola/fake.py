@@ -135,13 +135,15 @@ class FakeLolaServer:
             if self.pace == 'lockstep':
                 obj = reader.read(conn, self.answer_timeout_s)
                 answer = self._check(obj)
-            else:
-                while True:       # every packet before the cycle ends; the last one counts
+            else:                 # the first valid answer before the cycle ends counts
+                while answer is None:
                     remaining = next_t - time.monotonic()
-                    obj = reader.read(conn, max(0.0, remaining)) if remaining > 0 else None
+                    if remaining <= 0:
+                        break
+                    obj = reader.read(conn, remaining)
                     if obj is None:
                         break
-                    answer = self._check(obj) or answer
+                    answer = self._check(obj)
             if answer is None:
                 self.stats.missed += 1
             else:
@@ -150,8 +152,10 @@ class FakeLolaServer:
             self.hw.step()
             self.stats.cycles += 1
             if self.pace == 'realtime':
-                late = time.monotonic() - next_t
-                if late > self.cycle_s:       # fell behind by a whole cycle: restart the grid
+                remaining = next_t - time.monotonic()
+                if remaining > 0:
+                    time.sleep(remaining)     # the robot's clock: next sensor map on the grid
+                elif -remaining > self.cycle_s:   # fell behind a whole cycle: restart the grid
                     next_t = time.monotonic()
 
     def _check(self, obj):

@@ -159,7 +159,13 @@ def decode_sensors(packet: bytes) -> LolaSensors:
         raise ProtocolError(f'sensor packet has {len(packet)} bytes, LoLA sends '
                             f'{SENSOR_PACKET_BYTES}')
     try:
-        raw = msgpack.unpackb(packet, raw=False)
+        # the first object of the fixed-size packet (LoLA pads nothing, but a map that ends early
+        # is judged by its content, not by what follows it)
+        unpacker = msgpack.Unpacker(raw=False)
+        unpacker.feed(packet)
+        raw = next(unpacker)
+    except StopIteration:
+        raise ProtocolError('sensor packet holds no complete msgpack object') from None
     except Exception as exc:  # noqa: BLE001 - msgpack raises several types for garbage
         raise ProtocolError(f'sensor packet is not msgpack ({type(exc).__name__}: {exc})') \
             from None
