@@ -46,7 +46,7 @@ class FakeRobotGraph(WalkingGraph):
     def bridge_params(self) -> list[str]:
         common = ['stamp_source:=cycle', 'publish_clock:=true', 'answer_wait_s:=2.0']
         if self.bridge == 'lola':
-            return [f'socket_path:={self.socket_path}', *common]
+            return [f'socket_path:={self.socket_path}', 'read_timeout_s:=10.0', *common]
         return [f'url:={self.url}', 'publish_clock:=true']
 
     def bring_up_fake(self, discovery_timeout_s: float = 60.0, *bridge_params: str) -> None:

@@ -113,8 +113,8 @@ class LolaBridgeNode(RobotBridgeNode):
         diag_every = max(1, int(round(1.0 / self.cycle_s)))
         q_prev = None
         state = ''
-        cycle = 0
         while True:
+            cycle = self.cycles           # counts on across reconnects: stamps never go back
             s = decode_sensors(self.client.read_sensors())
             ns = self.stamp_ns(cycle)
             core.sensors(ns * 1e-9, s.joint_position, s.joint_stiffness)
@@ -142,7 +142,6 @@ class LolaBridgeNode(RobotBridgeNode):
             if core.supervisor.finished:
                 self.get_logger().info('stiffness ramped down to 0, stopping')
                 return True
-            cycle += 1
 
 
 def main(args: list[str] | None = None) -> int:
