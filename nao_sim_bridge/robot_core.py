@@ -50,7 +50,7 @@ class RobotBridgeCore:
         self.engine = DcmEngine(JOINT_NAMES, self.lower, self.upper,
                                 initial_stiffness=self.safety_config.start_stiffness,
                                 cycle_s=self.cycle_s)
-        self.supervisor = StiffnessSupervisor(self.safety_config, len(JOINT_NAMES))
+        self.supervisor = StiffnessSupervisor(self.safety_config, len(JOINT_NAMES), self.cycle_s)
         self.started = False
         self.time_s = 0.0
         self._q_meas = np.zeros(len(JOINT_NAMES))

@@ -5,8 +5,9 @@ Whatever it is asked to do, the stiffness it outputs never changes faster than a
 
     s_k = s_{k-1} + clip(target_k - s_{k-1}, -dt / ramp_down_s, +dt / ramp_up_s)       [1]
 
-(``dt`` = time since the previous cycle [s]; a fall uses ``fall_ramp_down_s``), so a full 0 -> 1
-change takes ``ramp_up_s`` and no cycle jumps. The first output is the *measured* stiffness.
+(``dt`` = time since the previous cycle [s], at most the nominal cycle ``cycle_s``, so a late cycle
+never takes a bigger step; a fall uses ``fall_ramp_down_s``): a full 0 -> 1 change takes at least
+``ramp_up_s`` and no cycle jumps. The first output is the *measured* stiffness.
 
 States (``state``):
 
@@ -77,11 +78,12 @@ class SafetyOutput:
 
 
 class StiffnessSupervisor:
-    """See the module docstring; ``n`` = number of actuators."""
+    """See the module docstring; ``n`` = number of actuators, ``cycle_s`` = nominal cycle [s]."""
 
-    def __init__(self, config: SafetyConfig, n: int) -> None:
+    def __init__(self, config: SafetyConfig, n: int, cycle_s: float = 0.012) -> None:
         self.config = config
         self.n = int(n)
+        self.cycle_s = float(cycle_s)
         self.state = 'ramp_up'
         self.reason = 'start'
         self._out: Array | None = None
@@ -127,7 +129,7 @@ class StiffnessSupervisor:
             self._out = np.clip(np.nan_to_num(np.asarray(measured_stiffness, dtype=float),
                                               nan=0.0), 0.0, 1.0).reshape(self.n)
             self._t = t
-        dt = max(0.0, t - float(self._t))
+        dt = min(max(0.0, t - float(self._t)), self.cycle_s)
         self._t = t
         hold = rearm = False
         ax = np.abs(np.nan_to_num(np.asarray(angles_rad, dtype=float), nan=0.0))

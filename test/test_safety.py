@@ -80,3 +80,10 @@ def test_bad_config_is_rejected():
         SafetyConfig(ramp_up_s=0.0)
     with pytest.raises(SafetyConfigError):
         SafetyConfig(start_stiffness=1.5)
+
+
+def test_a_late_cycle_takes_no_bigger_step():
+    sup = StiffnessSupervisor(SafetyConfig(ramp_up_s=0.3), 1, cycle_s=DT)
+    sup.update(0.0, np.zeros(1), np.ones(1), UP)
+    out = sup.update(0.5, np.zeros(1), np.ones(1), UP)      # the link stalled for 0.5 s
+    assert out.stiffness[0] == pytest.approx(DT / 0.3)

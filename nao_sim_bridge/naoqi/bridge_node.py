@@ -196,7 +196,7 @@ class NaoqiBridgeNode(RobotBridgeNode):
         self._sent_k = None
         link.call('createAlias', link.dcm.createAlias,
                   [nq.STIFFNESS_ALIAS, [nq.actuator_key(n, Channel.STIFFNESS) for n in nq.ACTUATED]])
-        self.supervisor = StiffnessSupervisor(self.safety_config, len(JOINT_NAMES))
+        self.supervisor = StiffnessSupervisor(self.safety_config, len(JOINT_NAMES), self.cycle_s)
         self.k_target[:] = self.safety_config.start_stiffness
         keys = list(nq.SENSOR_KEYS)
         q_prev = t_prev = None
