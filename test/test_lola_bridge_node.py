@@ -158,7 +158,7 @@ def test_topics_ramp_up_and_sigint_ramp_down(tmp_path, domain):
     assert np.abs(np.diff(k, axis=0)).max() <= 0.012 / 0.3 + 1e-5   # never jumps
     assert k.max() == pytest.approx(1.0, abs=1e-6) and k[-1].max() == 0.0
     q = np.array(lola.positions)
-    assert np.allclose(q[:, p.LOLA_JOINTS.index('LKneePitch')], 0.5, atol=1e-6)  # held posture
+    assert np.allclose(q[:, JOINT_NAMES.index('LKneePitch')], 0.5, atol=1e-6)  # held posture
     text = log.read_text()
     assert 'safety: ramp_down (SIGINT received)' in text and 'ramped down to 0' in text
 
@@ -166,7 +166,8 @@ def test_topics_ramp_up_and_sigint_ramp_down(tmp_path, domain):
 def test_malformed_peers_reconnect_then_exit_without_reconnect(tmp_path, domain):
     def garbage(conn, s):
         conn.sendall(b'\xc1' * 896)
-        time.sleep(1.0)
+        conn.settimeout(10.0)
+        conn.recv(1)                          # until the bridge hangs up
 
     def cut_short(conn, s):
         conn.sendall(_sensor_packet(0.0)[:300])
