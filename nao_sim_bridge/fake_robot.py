@@ -128,7 +128,7 @@ class GroundTruthPublisher:
 
     def publish(self) -> None:
         """Publish the truth of the present cycle (stamp = sim time) and run ready callbacks."""
-        from nao_sim_bridge.ros_convert import ns_to_stamp
+        from nao_walk.interfaces.stamps import ns_to_stamp
         stamp = ns_to_stamp(self.robot.time_ns)
         gt = self.robot.ground_truth()
         self.msgs.fill(gt, stamp)

@@ -34,8 +34,9 @@ from trajectory_msgs.msg import JointTrajectory
 from nao_walk.description.resources import load_config
 from nao_walk.description.robot_model import JOINT_NAMES, RobotModel
 from nao_sim_bridge.dcm_engine import Channel
+from nao_walk.interfaces.stamps import ns_to_stamp
 from nao_sim_bridge.ros_convert import (MessageError, SensorMessages, TrajectoryCommand,
-                                        ns_to_stamp, trajectory_command)
+                                        trajectory_command)
 from nao_sim_bridge.safety import SafetyConfig
 
 Array = NDArray[np.float64]
