@@ -4,7 +4,8 @@
 # source Aldebaran 'T2 - Motors - V3.3'); modelling choices are marked CHOICE with the reason.
 
 # --- timing -----------------------------------------------------------------------------------
-dcm_cycle_s: 0.01             # V3.3 DCM cycle (DCM/TargetCycleTime 10 ms); 0.012 = V6 LoLA
+dcm_cycle_s: 0.01             # V3.3 DCM cycle (DCM/TargetCycleTime 10 ms); 0.012 = V6 LoLA (sim_bridge
+                              # parameter dcm_cycle_s:=0.012: the whole walk at the V6 cycle; fake_lola uses it)
 physics_timestep_s: 0.002     # CHOICE: 5 substeps per DCM cycle; 1 ms also stable (see test_sim_robot)
 dead_time_s: 0.04             # command leaves the controller -> motor reacts (FIFO of DCM outputs)
 sensor_delay_s: 0.0           # optional: sensors published this much after they were sampled

@@ -35,9 +35,10 @@ class FakeRobotGraph(WalkingGraph):
             cmd = [str(BIN / name), '--socket', self.socket_path, '--pace', 'lockstep',
                    '--answer-timeout-s', '2.0', '--ground-truth', *args]
         else:
-            # DCM time runs at a tenth of wall time: a loaded 2-core machine keeps up
+            # DCM time runs at 1/20 of wall time: a loaded 2-core machine (load ~20 while this
+            # was written) keeps up most of the time
             cmd = [str(BIN / name), '--url', self.url, '--ground-truth', '--realtime-factor',
-                   '0.1', *args]
+                   '0.05', *args]
         log_path = self.tmp / f'{name}.log'
         with open(log_path, 'ab') as log:
             proc = subprocess.Popen(cmd, env=self.env, stdout=log, stderr=subprocess.STDOUT)
@@ -49,7 +50,9 @@ class FakeRobotGraph(WalkingGraph):
         common = ['stamp_source:=cycle', 'publish_clock:=true', 'answer_wait_s:=2.0']
         if self.bridge == 'lola':
             return [f'socket_path:={self.socket_path}', 'read_timeout_s:=10.0', *common]
-        return [f'url:={self.url}', 'publish_clock:=true', 'command_lead_s:=0.01']
+        # a stalled test machine is not a silent controller: the watchdog waits 0.5 s DCM time
+        return [f'url:={self.url}', 'publish_clock:=true', 'command_lead_s:=0.01',
+                'silence_s:=0.5']
 
     def bring_up_fake(self, discovery_timeout_s: float = 60.0, *bridge_params: str) -> None:
         """Controllers first, then the fake, then the bridge; wait for the first /walk/lipm."""

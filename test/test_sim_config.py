@@ -43,3 +43,10 @@ def test_replace_and_roundtrip():
 def test_invalid(bad):
     with pytest.raises(SimConfigError):
         SimConfig.load(**bad)
+
+
+def test_v6_cycle_option():
+    c = SimConfig.load(dcm_cycle_s=0.012)
+    assert c.substeps == 6 and c.dead_time_substeps == 20 and c.sensor_delay_cycles == 0
+    with pytest.raises(SimConfigError, match='not a multiple'):
+        SimConfig.load(dcm_cycle_s=0.013)

@@ -41,6 +41,7 @@ class FakeLolaStats:
     rejected: int = 0
     connections: int = 0
     errors: list[str] = field(default_factory=list)
+    latencies_s: list[float] = field(default_factory=list)   # sensor map sent -> answer read
 
 
 def sensors_of(hw: FakeHardware) -> LolaSensors:
@@ -129,6 +130,7 @@ class FakeLolaServer:
                 conn.sendall(encode_sensors(sensors_of(self.hw)))
             except OSError as exc:
                 raise LinkClosed(f'client gone ({exc})') from None
+            t_sent = time.monotonic()
             self._spin_ros()
             next_t += self.cycle_s
             answer = None
@@ -148,6 +150,7 @@ class FakeLolaServer:
                 self.stats.missed += 1
             else:
                 self.stats.answered += 1
+                self.stats.latencies_s.append(time.monotonic() - t_sent)
                 self.hw.robot.set_targets(answer.position, answer.stiffness)
             self.hw.step()
             self.stats.cycles += 1
@@ -180,6 +183,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--cycles', type=int, default=None, help='stop after this many cycles')
     ap.add_argument('--ground-truth', action='store_true',
                     help='publish /sim/ground_truth/* and serve /sim/push, /sim/reset (ROS 2)')
+    ap.add_argument('--stats-json', default=None, help='write cycle counts and latencies here')
     args, _ = ap.parse_known_args(argv)
     server = FakeLolaServer(args.socket, pace=args.pace, cycle_s=args.cycle_s,
                             answer_timeout_s=args.answer_timeout_s)
@@ -195,6 +199,11 @@ def main(argv: list[str] | None = None) -> int:
         s = server.stats
         print(f'fake_lola: {s.cycles} cycles, {s.answered} answered, {s.missed} missed, '
               f'{s.rejected} rejected, {s.connections} connections', flush=True)
+        if args.stats_json:
+            import json
+            with open(args.stats_json, 'w') as f:
+                json.dump({'cycles': s.cycles, 'answered': s.answered, 'missed': s.missed,
+                           'rejected': s.rejected, 'latencies_s': s.latencies_s}, f)
         server.close()
     return 0
 
