@@ -13,6 +13,7 @@ and the graph tests judge a walk through a fake by the simulator's truth.
 from __future__ import annotations
 
 import math
+from typing import Any
 from dataclasses import dataclass
 
 import numpy as np
@@ -75,7 +76,7 @@ class GroundTruthPublisher:
     """ROS side of a fake: /sim/ground_truth/*, /sim/push, /sim/reset (rclpy imported lazily,
     so the protocol fakes run without ROS when it is not wanted)."""
 
-    def __init__(self, robot: SimRobot, node_name: str) -> None:
+    def __init__(self, robot: SimRobot, node_name: str, hold: bool = False) -> None:
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -103,6 +104,8 @@ class GroundTruthPublisher:
             'fallen': n.create_publisher(Bool, '/sim/ground_truth/fallen', qos)}
         n.create_subscription(WrenchStamped, '/sim/push', self._on_push, qos)
         n.create_service(Trigger, '/sim/reset', self._on_reset)
+        n.create_service(Trigger, '/sim/start', self._on_start)
+        self.held = bool(hold)          # lockstep scenario runs: cycle 0 waits for /sim/start
         self.msgs = GroundTruthMessages()
         self._fallen = Bool()
         self.executor = SingleThreadedExecutor()
@@ -126,6 +129,17 @@ class GroundTruthPublisher:
         response.message = f'standing pose at t = {self.robot.time_s:.3f} s'
         return response
 
+    def _on_start(self, request, response):
+        self.held = False
+        response.success = True
+        response.message = 'started'
+        return response
+
+    def wait_for_start(self) -> None:
+        """Run callbacks until /sim/start was called (returns at once when not held)."""
+        while self.held and self._rclpy.ok():
+            self.executor.spin_once(timeout_sec=0.05)
+
     def publish(self) -> None:
         """Publish the truth of the present cycle (stamp = sim time) and run ready callbacks."""
         from nao_walk.interfaces.stamps import ns_to_stamp
@@ -144,3 +158,19 @@ class GroundTruthPublisher:
         self.executor.remove_node(self.node)
         self.node.destroy_node()
         self._rclpy.try_shutdown()
+
+
+def ros_params_file(rest: list[str]) -> dict[str, Any]:
+    """ROS parameters of a ``--params-file`` among unparsed command-line arguments (the scenario
+    runner starts every process with ``--ros-args ... --params-file F``); {} without one."""
+    import yaml
+    if '--params-file' not in rest:
+        return {}
+    path = rest[rest.index('--params-file') + 1]
+    with open(path, encoding='utf-8') as f:
+        data = yaml.safe_load(f) or {}
+    out: dict[str, Any] = {}
+    for section in data.values():
+        if isinstance(section, dict):
+            out.update(section.get('ros__parameters', {}))
+    return out

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from nao_sim_bridge.fake_robot import FakeHardware, GroundTruthPublisher
+from nao_sim_bridge.fake_robot import FakeHardware, GroundTruthPublisher, ros_params_file
 from nao_sim_bridge.lola.link import ActuatorReader, LinkClosed
 from nao_sim_bridge.lola.protocol import (CYCLE_S, ROBOT_CONFIG_FAKE, SOCKET_PATH, LolaSensors,
                                           ProtocolError, actuators_from_map, encode_sensors)
@@ -106,6 +106,8 @@ class FakeLolaServer:
                     return
                 self._spin_ros()
                 continue
+            if self.ground_truth is not None:
+                self.ground_truth.wait_for_start()
             self.stats.connections += 1
             self.log(f'fake_lola: client connected ({self.pace}, {self.cycle_s * 1e3:g} ms)')
             try:
@@ -184,11 +186,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--ground-truth', action='store_true',
                     help='publish /sim/ground_truth/* and serve /sim/push, /sim/reset (ROS 2)')
     ap.add_argument('--stats-json', default=None, help='write cycle counts and latencies here')
-    args, _ = ap.parse_known_args(argv)
+    args, rest = ap.parse_known_args(argv)
+    ros = ros_params_file(rest)       # as a scenario node: the same options as ROS parameters
+    args.socket = ros.get('socket_path', args.socket)
+    args.pace = ros.get('pace', args.pace)
+    args.answer_timeout_s = float(ros.get('answer_timeout_s', args.answer_timeout_s))
+    args.ground_truth = bool(ros.get('ground_truth', args.ground_truth))
     server = FakeLolaServer(args.socket, pace=args.pace, cycle_s=args.cycle_s,
                             answer_timeout_s=args.answer_timeout_s)
     if args.ground_truth:
-        server.ground_truth = GroundTruthPublisher(server.hw.robot, 'fake_lola')
+        server.ground_truth = GroundTruthPublisher(server.hw.robot, 'fake_lola',
+                                                   hold=bool(ros.get('start_on_request', False)))
     import signal
     signal.signal(signal.SIGTERM, lambda *_: server.stop())
     signal.signal(signal.SIGINT, lambda *_: server.stop())

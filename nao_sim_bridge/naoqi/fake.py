@@ -25,7 +25,7 @@ import numpy as np
 
 from nao_walk.description.robot_model import JOINT_NAMES
 from nao_sim_bridge.dcm_engine import Channel
-from nao_sim_bridge.fake_robot import FakeHardware, GroundTruthPublisher
+from nao_sim_bridge.fake_robot import FakeHardware, GroundTruthPublisher, ros_params_file
 from nao_sim_bridge.naoqi import protocol as nq
 
 TIME_OFFSET_MS = 100_000      # DCM time is not sim time 0: the bridge must use the robot's clock
@@ -249,10 +249,16 @@ def main(argv: list[str] | None = None) -> int:
                     help='DCM time per wall time (< 1 on a loaded machine)')
     ap.add_argument('--ground-truth', action='store_true',
                     help='publish /sim/ground_truth/* and serve /sim/push, /sim/reset (ROS 2)')
-    args, _ = ap.parse_known_args(argv)
+    args, rest = ap.parse_known_args(argv)
+    ros = ros_params_file(rest)       # as a scenario node: the same options as ROS parameters
+    args.url = ros.get('url', args.url)
+    args.realtime_factor = float(ros.get('realtime_factor', args.realtime_factor))
+    args.ground_truth = bool(ros.get('ground_truth', args.ground_truth))
     fake = FakeNaoqi(args.url, cycle_s=args.cycle_s, realtime_factor=args.realtime_factor)
     if args.ground_truth:
-        fake.ground_truth = GroundTruthPublisher(fake.hw.robot, 'fake_naoqi')
+        fake.ground_truth = GroundTruthPublisher(fake.hw.robot, 'fake_naoqi',
+                                                 hold=bool(ros.get('start_on_request', False)))
+        fake.ground_truth.wait_for_start()
     signal.signal(signal.SIGTERM, lambda *_: fake._stop.set())
     signal.signal(signal.SIGINT, lambda *_: fake._stop.set())
     print(f'fake_naoqi: DCM and ALMemory at {fake.url}', flush=True)

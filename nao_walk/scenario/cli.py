@@ -46,6 +46,7 @@ from typing import TYPE_CHECKING
 from nao_walk.scenario import spec
 from nao_walk.scenario.report import Recording, ReportError, write_report
 from nao_walk.scenario.graph import DomainSharedError, Graph, GraphError, pick_domain_id
+from nao_walk.scenario.node_table import BRIDGES
 from nao_walk.scenario.runner_node import CMD_PERIOD_S, PROGRESS_EVERY_S, make_runner_node
 
 if TYPE_CHECKING:
@@ -113,6 +114,9 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
                    help='parent of the run directory (default runs/ or $NAO_RUNS_DIR)')
     p.add_argument('--realtime', action='store_true', help='bridge clock_mode realtime')
     p.add_argument('--no-logger', action='store_true', help='do not start nao_logger (no bag)')
+    p.add_argument('--bridge', choices=BRIDGES, default='sim',
+                   help='sim: sim_bridge; lola / naoqi: the real-robot bridge talking to its '
+                        'fake (fake_lola / fake_naoqi, the MuJoCo NAO behind the protocol)')
     p.add_argument('--timeout-factor', type=float, default=20.0,
                    help='wall budget = 60 s + F x duration_s (default 20)')
     return p.parse_args(argv)
@@ -196,9 +200,10 @@ def main(args: list[str] | None = None) -> int:
     old = {sig: signal.signal(sig, lambda num, _f: stop_requested.append(signal.Signals(num).name))
            for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
-        for entry in spec.select_nodes(scenario, logger=not opts.no_logger):
+        for entry in spec.select_nodes(scenario, logger=not opts.no_logger, bridge=opts.bridge):
             params = spec.node_parameters(entry, scenario, run_dir, opts.realtime)
-            if not graph.start(entry, params) and entry.role == 'bridge':
+            if not graph.start(entry, params) and entry.role in ('bridge', 'fake',
+                                                                 'robot_bridge'):
                 raise GraphError(f'{entry.module} not importable')
         os.environ.update({k: graph.env[k] for k in (
             'ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE', 'ROS_LOG_DIR')})

@@ -13,16 +13,31 @@ from typing import Any, Iterable
 
 import yaml
 
-from nao_walk.scenario.node_table import DEFAULT_NODES, NodeEntry
+import zlib
+
+from nao_walk.scenario.node_table import DEFAULT_NODES, ROBOT_BRIDGES, NodeEntry
 from nao_walk.scenario.types import Scenario
 
 
 
 
 def select_nodes(scenario: Scenario, *, logger: bool = True,
-                 table: Iterable[NodeEntry] = DEFAULT_NODES) -> list[NodeEntry]:
-    """Entries to start: the scenario's list, without the logger if ``logger`` is False."""
-    return [n for n in table if n.name in scenario.nodes and (logger or n.role != 'logger')]
+                 table: Iterable[NodeEntry] = DEFAULT_NODES, bridge: str = 'sim') -> list[NodeEntry]:
+    """Entries to start: the scenario's list, without the logger if ``logger`` is False; with
+    ``bridge`` 'lola' or 'naoqi' the sim_bridge entry becomes that fake + bridge pair."""
+    out = []
+    for n in table:
+        if n.name not in scenario.nodes or not (logger or n.role != 'logger'):
+            continue
+        out.extend(ROBOT_BRIDGES[bridge] if n.name == 'sim_bridge' and bridge != 'sim' else (n,))
+    return out
+
+
+def _fake_link(run_dir: Path) -> tuple[str, str]:
+    """(LoLA socket path, NAOqi url) shared by a fake and its bridge: short (a unix socket path
+    has at most 107 bytes) and distinct per run directory."""
+    key = zlib.crc32(str(run_dir).encode())
+    return f'/tmp/nao_walk_lola_{key:08x}.sock', f'tcp://127.0.0.1:{20000 + key % 20000}'
 
 
 def node_parameters(entry: NodeEntry, scenario: Scenario, run_dir: Path,
@@ -39,6 +54,28 @@ def node_parameters(entry: NodeEntry, scenario: Scenario, run_dir: Path,
         params.setdefault('lockstep_timeout_s', 2.0)   # a slow cycle under load is not a miss
         if params['clock_mode'] == 'realtime':
             params['realtime_factor'] = scenario.realtime_factor
+    if entry.role in ('fake', 'robot_bridge'):
+        # fake_lola runs lockstep (as fast as the graph answers) unless --realtime; fake_naoqi
+        # has no lockstep (NAOqi has no answer per cycle) and runs DCM time at 1/20 of wall time;
+        # the bridges stamp robot cycles and publish /clock for the use_sim_time controllers
+        socket_path, url = _fake_link(run_dir)
+        lockstep = not realtime and scenario.clock_mode == 'lockstep'
+        # fake_lola holds cycle 0 until /sim/start: the bridge waits up to 70 s for its first packet
+    lola = entry.name.startswith(('fake_lola', 'lola_bridge'))
+        link = {'socket_path': socket_path} if lola else {'url': url}
+        if entry.role == 'fake':
+            params.update(link, ground_truth=True, start_on_request=lockstep)
+            if lola:
+                params.update(pace='lockstep' if lockstep else 'realtime', answer_timeout_s=2.0)
+            else:
+                params['realtime_factor'] = scenario.realtime_factor if realtime else 0.05
+        else:
+            params.update(link, publish_clock=True)
+            if lola:
+                params.update(stamp_source='cycle', read_timeout_s=70.0,
+                              answer_wait_s=2.0 if lockstep else 0.006)
+            else:
+                params['silence_s'] = 0.5      # DCM time slowed down: a busy graph is not silent
     if entry.role == 'logger':
         params['output_dir'] = str(run_dir / 'bag')
     params.update(scenario.params.get(entry.name, {}))

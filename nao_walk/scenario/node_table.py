@@ -13,7 +13,7 @@ class NodeEntry:
 
     name: str                  # entry name = expected ROS node name
     module: str
-    role: str                  # 'bridge' | 'walking' | 'logger'
+    role: str                  # 'bridge' | 'fake' | 'robot_bridge' | 'walking' | 'logger'
     use_sim_time: bool = True
 
 
@@ -26,3 +26,15 @@ DEFAULT_NODES: tuple[NodeEntry, ...] = (
     NodeEntry('nao_logger', 'nao_logger.logger_node', 'logger'),
 )
 NODE_NAMES = tuple(n.name for n in DEFAULT_NODES)
+
+# ``--bridge lola|naoqi``: the sim_bridge entry is replaced by a protocol fake (the MuJoCo NAO behind
+# the robot's interface, with ground truth) and the real-robot bridge that talks to it.
+ROBOT_BRIDGES: dict[str, tuple[NodeEntry, ...]] = {
+    'lola': (NodeEntry('fake_lola', 'nao_sim_bridge.lola.fake', 'fake', use_sim_time=False),
+             NodeEntry('lola_bridge', 'nao_sim_bridge.lola.bridge_node', 'robot_bridge',
+                       use_sim_time=False)),
+    'naoqi': (NodeEntry('fake_naoqi', 'nao_sim_bridge.naoqi.fake', 'fake', use_sim_time=False),
+              NodeEntry('naoqi_bridge', 'nao_sim_bridge.naoqi.bridge_node', 'robot_bridge',
+                        use_sim_time=False)),
+}
+BRIDGES = ('sim', *ROBOT_BRIDGES)
