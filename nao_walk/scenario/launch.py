@@ -61,7 +61,7 @@ def node_parameters(entry: NodeEntry, scenario: Scenario, run_dir: Path,
         socket_path, url = _fake_link(run_dir)
         lockstep = not realtime and scenario.clock_mode == 'lockstep'
         # fake_lola holds cycle 0 until /sim/start: the bridge waits up to 70 s for its first packet
-    lola = entry.name.startswith(('fake_lola', 'lola_bridge'))
+        lola = entry.name.startswith(('fake_lola', 'lola_bridge'))
         link = {'socket_path': socket_path} if lola else {'url': url}
         if entry.role == 'fake':
             params.update(link, ground_truth=True, start_on_request=lockstep)
