@@ -76,7 +76,8 @@ class GroundTruthPublisher:
     """ROS side of a fake: /sim/ground_truth/*, /sim/push, /sim/reset (rclpy imported lazily,
     so the protocol fakes run without ROS when it is not wanted)."""
 
-    def __init__(self, robot: SimRobot, node_name: str, hold: bool = False) -> None:
+    def __init__(self, robot: SimRobot, node_name: str, hold: bool = False,
+                 stamp_offset_ns: int = 0) -> None:
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -106,6 +107,7 @@ class GroundTruthPublisher:
         n.create_service(Trigger, '/sim/reset', self._on_reset)
         n.create_service(Trigger, '/sim/start', self._on_start)
         self.held = bool(hold)          # lockstep scenario runs: cycle 0 waits for /sim/start
+        self.stamp_offset_ns = int(stamp_offset_ns)   # robot clock - sim clock (NAOqi: DCM time)
         self.msgs = GroundTruthMessages()
         self._fallen = Bool()
         self.executor = SingleThreadedExecutor()
@@ -141,9 +143,10 @@ class GroundTruthPublisher:
             self.executor.spin_once(timeout_sec=0.05)
 
     def publish(self) -> None:
-        """Publish the truth of the present cycle (stamp = sim time) and run ready callbacks."""
+        """Publish the truth of the present cycle (stamp = the robot clock the bridge stamps with)
+        and run ready callbacks."""
         from nao_walk.interfaces.stamps import ns_to_stamp
-        stamp = ns_to_stamp(self.robot.time_ns)
+        stamp = ns_to_stamp(self.robot.time_ns + self.stamp_offset_ns)
         gt = self.robot.ground_truth()
         self.msgs.fill(gt, stamp)
         g = self.msgs

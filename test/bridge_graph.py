@@ -35,10 +35,10 @@ class FakeRobotGraph(WalkingGraph):
             cmd = [str(BIN / name), '--socket', self.socket_path, '--pace', 'lockstep',
                    '--answer-timeout-s', '2.0', '--ground-truth', *args]
         else:
-            # DCM time runs at 1/20 of wall time: a loaded 2-core machine (load ~20 while this
-            # was written) keeps up most of the time
+            # DCM time runs at 1/50 of wall time: the graph's answer latency in DCM time stays
+            # small on a loaded 2-core machine (load 20..27 while this was written)
             cmd = [str(BIN / name), '--url', self.url, '--ground-truth', '--realtime-factor',
-                   '0.05', *args]
+                   '0.02', *args]
         log_path = self.tmp / f'{name}.log'
         with open(log_path, 'ab') as log:
             proc = subprocess.Popen(cmd, env=self.env, stdout=log, stderr=subprocess.STDOUT)

@@ -1,5 +1,5 @@
 """The walking graph walks through ``naoqi_bridge`` and ``fake_naoqi`` (the MuJoCo NAO behind NAOqi's
-protocol, 10 ms DCM, 1/20 of real time): 0.2 m/s for 10 s without a fall, judged by the simulator's ground truth."""
+protocol, 10 ms DCM, 1/50 of real time): 0.2 m/s for 10 s without a fall, judged by the simulator's ground truth."""
 from __future__ import annotations
 
 import pytest
@@ -29,7 +29,7 @@ def test_walks_0p2_mps_for_10_s_through_fake_naoqi(naoqi_graph):
     assert g.spin_until(lambda: 'walking' in g.states_since(t0), 60.0), g.tails()
     x0 = g.torso_x[-1][1]
     g.cmd_vel(SPEED_MPS)
-    assert g.spin_sim(WALK_S, 1200.0), g.tails()
+    assert g.spin_sim(WALK_S, 2400.0), g.tails()
     x1 = g.torso_x[-1][1]
     assert not g.fallen_since(t0), g.fall_report(t0) + '\n' + g.tails()
     assert min(z for t, z in g.torso_z if t >= t0) > 0.25

@@ -257,7 +257,8 @@ def main(argv: list[str] | None = None) -> int:
     fake = FakeNaoqi(args.url, cycle_s=args.cycle_s, realtime_factor=args.realtime_factor)
     if args.ground_truth:
         fake.ground_truth = GroundTruthPublisher(fake.hw.robot, 'fake_naoqi',
-                                                 hold=bool(ros.get('start_on_request', False)))
+                                                 hold=bool(ros.get('start_on_request', False)),
+                                                 stamp_offset_ns=fake.state.offset_ms * 1_000_000)
         fake.ground_truth.wait_for_start()
     signal.signal(signal.SIGTERM, lambda *_: fake._stop.set())
     signal.signal(signal.SIGINT, lambda *_: fake._stop.set())
