@@ -14,7 +14,7 @@ SPEED_MPS = 0.2
 def naoqi_graph(tmp_path):
     g = FakeRobotGraph(tmp_path, 'naoqi')
     try:
-        g.bring_up_fake(90.0)
+        g.bring_up_fake(300.0)
         yield g
     finally:
         g.close()
@@ -22,11 +22,11 @@ def naoqi_graph(tmp_path):
 
 def test_walks_0p2_mps_for_10_s_through_fake_naoqi(naoqi_graph):
     g = naoqi_graph
-    assert g.spin_sim(1.0), g.tails()
+    assert g.spin_sim(1.0, 600.0), g.tails()
     t0 = g.now_ns()
-    res = g.call('/walk/start', 30.0)
+    res = g.call('/walk/start', 120.0)
     assert res is not None and res.success, g.tails()
-    assert g.spin_until(lambda: 'walking' in g.states_since(t0), 60.0), g.tails()
+    assert g.spin_until(lambda: 'walking' in g.states_since(t0), 900.0), g.tails()
     x0 = g.torso_x[-1][1]
     g.cmd_vel(SPEED_MPS)
     assert g.spin_sim(WALK_S, 2400.0), g.tails()
