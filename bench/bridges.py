@@ -10,7 +10,8 @@
         per second on /joint_states), getListData / setAlias round trips (median, p99, from this
         process), DCM time from a sample to the arrival of its answer at the fake, CPU share;
   python bench/bridges.py walk  [--duration 20]   in-process closed-loop walk (no ROS) with the
-        SimRobot at 10 ms and at 12 ms cycle, forward speeds 0.1/0.2/0.3 m/s, seeds 0 1.
+        SimRobot at 10 ms and at 12 ms cycle, forward speeds 0.1/0.2/0.3 m/s, seeds 0 1
+        (``--speeds``, ``--seeds``); pushes are not part of it (bench/walk_push.py has them).
 
 Results: stdout and bench/results/bridges_<mode>.json. The machine load (os.getloadavg) is
 recorded with every result: these numbers only mean something on an idle machine.
@@ -185,13 +186,13 @@ def bench_naoqi(duration_s: float) -> dict:
             'bridge_cpu_share': (c1 - c0) / (t1 - t0), 'logs': str(tmp)}
 
 
-def bench_walk(duration_s: float) -> dict:
+def bench_walk(duration_s: float, speeds=(0.1, 0.2, 0.3), seeds=(0, 1)) -> dict:
     sys.path.insert(0, str(HERE))
     from walk_sweep import run_walk
     rows = []
     for cycle in (0.010, 0.012):
-        for vx in (0.1, 0.2, 0.3):
-            for seed in (0, 1):
+        for vx in speeds:
+            for seed in seeds:
                 r = run_walk({}, seed, vx, duration_s, sim_overrides={'dcm_cycle_s': cycle})
                 r.update(cycle_s=cycle, vx=vx, seed=seed)
                 rows.append(r)
@@ -205,9 +206,14 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('mode', choices=('lola', 'naoqi', 'walk'), nargs='?', default='lola')
     ap.add_argument('--duration', type=float, default=None)
+    ap.add_argument('--speeds', type=float, nargs='+', default=[0.1, 0.2, 0.3], help='walk [m/s]')
+    ap.add_argument('--seeds', type=int, nargs='+', default=[0, 1], help='walk')
     args = ap.parse_args(argv)
-    fn = {'lola': bench_lola, 'naoqi': bench_naoqi, 'walk': bench_walk}[args.mode]
-    result = fn(args.duration or (20.0 if args.mode == 'walk' else 60.0))
+    duration = args.duration or (20.0 if args.mode == 'walk' else 60.0)
+    if args.mode == 'walk':
+        result = bench_walk(duration, args.speeds, args.seeds)
+    else:
+        result = {'lola': bench_lola, 'naoqi': bench_naoqi}[args.mode](duration)
     RESULTS.mkdir(exist_ok=True)
     out = RESULTS / f'bridges_{args.mode}.json'
     out.write_text(json.dumps(result, indent=1, default=float))
