@@ -42,6 +42,7 @@ import numpy as np
 
 from nao_logger import analyze as A
 from nao_walk.interfaces import topics as W
+from nao_walk.interfaces.records import LipmRecord
 from nao_logger.bag_read import iter_messages, open_bag, read_series, topics_of
 from nao_logger.plot import plot_panels, series_of
 from nao_walk.interfaces.push import PushFormatError, parse_push_frame
@@ -51,9 +52,16 @@ class AnalyzeError(ValueError):
     """The bag holds none of the walking topics."""
 
 
+def _lipm(name: str) -> str:
+    """Field path of a /walk/lipm record field (checked against the record's layout)."""
+    if name not in LipmRecord.names():
+        raise KeyError(f'/walk/lipm has no field {name!r}')
+    return f'{W.LIPM}.position[{name}]'
+
+
 WANTED = {
     W.SUPPORT_FOOT: ['/walk/support_foot.data'],
-    W.LIPM: [f'{W.LIPM}.data[{n}]' for n in ('support', 'origin_x', 'origin_y', 's_x', 's_y', 's_theta',
+    W.LIPM: [_lipm(n) for n in ('support', 'origin_x', 'origin_y', 's_x', 's_y', 's_theta',
                                               'predicted_vx')],
     W.COM_STATE: [f'{W.COM_STATE}.pose.pose.position.x', f'{W.COM_STATE}.pose.pose.position.y',
                   f'{W.COM_STATE}.twist.twist.linear.x'],
@@ -145,7 +153,7 @@ def analyze(bag: str | Path, out_dir: str | Path, *, push_threshold_n: float = 1
 
     t_sup, sup = _get(d, '/walk/support_foot.data')
     if t_sup is None:
-        t_sup, sup = _get(d, f'{W.LIPM}.data[support]')
+        t_sup, sup = _get(d, _lipm('support'))
     phases = A.support_phases(t_sup, sup) if t_sup is not None else []
     switches = [p.t_start for p in phases[1:]]
     summary['step_count'] = A.step_count(phases)
@@ -193,7 +201,7 @@ def analyze(bag: str | Path, out_dir: str | Path, *, push_threshold_n: float = 1
         summary['figures'].append(name)
 
     # walking frame: pose of each support frame from the steps the model planned (see analyze.walking_frame_poses)
-    lipm = {n: _get(d, f'{W.LIPM}.data[{n}]') for n in ('support', 'origin_x', 'origin_y', 's_x', 's_y',
+    lipm = {n: _get(d, _lipm(n)) for n in ('support', 'origin_x', 'origin_y', 's_x', 's_y',
                                                          's_theta', 'predicted_vx')}
     t_l = lipm['support'][0]
     poses = A.walking_frame_poses(t_l, lipm['support'][1], lipm['s_x'][1], lipm['s_y'][1], lipm['s_theta'][1]) \
@@ -249,7 +257,7 @@ def analyze(bag: str | Path, out_dir: str | Path, *, push_threshold_n: float = 1
         c = fro.t_start
         fig('fig_8_6_frontal_push.png',
             [[s(f'{W.COM_STATE}.twist.twist.linear.x', 'CoM velocity x (filtered)', 'm/s', c)],
-             [s(f'{W.LIPM}.data[s_x]', 'planned step length s_x', 'm', c)],
+             [s(_lipm('s_x'), 'planned step length s_x', 'm', c)],
              [ws('com', 0, 'CoM x (walking frame)', c), ws('origin', 0, 'pendulum origin x (walking frame)', c)],
              [force(0, 'push force x (world)', c)]],
             'Fig. 8.6: sagittal motion, ' + A.push_title(fro, t0), marks=marks,
@@ -259,7 +267,7 @@ def analyze(bag: str | Path, out_dir: str | Path, *, push_threshold_n: float = 1
     fig('fig_8_8_speed_tracking.png',
         [[s(f'{W.COM_STATE}.twist.twist.linear.x', 'CoM velocity x (filtered)', 'm/s'),
           s(f'{W.CMD_VEL}.linear.x', 'commanded velocity x', 'm/s')],
-         [s(f'{W.LIPM}.data[s_x]', 'planned step length s_x', 'm')],
+         [s(_lipm('s_x'), 'planned step length s_x', 'm')],
          [s(f'{W.TORSO_TILT}.data', 'additional torso tilt', 'rad')]],
         'Fig. 8.8: speed tracking by torso tilt', marks=marks,
         ylabels=['velocity x [m/s]', 'step length [m]', 'tilt [rad]'])
@@ -273,7 +281,7 @@ def analyze(bag: str | Path, out_dir: str | Path, *, push_threshold_n: float = 1
     zc = pushes[0].t_start if pushes else (0.5 * (walking_t[0] + walking_t[-1]) if walking_t is not None
                                            else 0.5 * (t0 + t1))
     zoom = (before_s, after_s)
-    panel = [s(f'{W.LIPM}.data[predicted_vx]', 'model-predicted CoM velocity x', 'm/s', zc)]
+    panel = [s(_lipm('predicted_vx'), 'model-predicted CoM velocity x', 'm/s', zc)]
     if 'com' in walk:
         tw, xw = walk['com'][0], walk['com'][1]
         vmeas = A.mask_switches(tw, A.phase_velocity(tw, xw), switches, SWITCH_MASK_S)
