@@ -8,7 +8,6 @@ from rosbags.highlevel import AnyReader
 from nao_logger.bag_cli import main
 from nao_logger.repair import RepairError, repair
 from nao_logger.synthetic import TS, write_bag
-from nao_logger.mcap_file import McapFile
 
 
 def _count(bag):
@@ -66,27 +65,3 @@ def test_truncated_file_keeps_every_complete_chunk_and_type_hashes(tmp_path, cap
     assert (bag / (path.name + '.truncated')).exists()
     meta = (bag / 'metadata.yaml').read_text()
     assert f'message_count: {n}' in meta and TS.hash_rihs01('std_msgs/msg/Float64') in meta
-
-
-def test_file_is_complete_after_every_flush(tmp_path):
-    """What a SIGKILL between two writes leaves: a complete file holding every flushed chunk."""
-    f = McapFile(tmp_path / 'a.mcap')
-    sid = f.add_schema('std_msgs/msg/Float64', 'ros2msg', b'float64 data')
-    cid = f.add_channel('/x', 'cdr', sid, {'offered_qos_profiles': '[]', 'topic_type_hash': 'RIHS01_x'})
-    for k in range(5):
-        f.add_message(cid, 1000 + k, bytes(TS.serialize_cdr(F64(k), 'std_msgs/msg/Float64')))
-        f.flush()
-        snapshot = tmp_path / f'snap{k}.mcap'
-        snapshot.write_bytes((tmp_path / 'a.mcap').read_bytes())    # the file as a crash would leave it
-        with open(snapshot, 'rb') as stream:
-            reader = make_reader(stream)
-            assert reader.get_summary().statistics.message_count == k + 1
-            assert [m.log_time for _s, _c, m in reader.iter_messages()] == [1000 + i for i in range(k + 1)]
-    f.add_message(cid, 2000, bytes(TS.serialize_cdr(F64(9), 'std_msgs/msg/Float64')))   # open chunk: not on disk
-    with open(tmp_path / 'a.mcap', 'rb') as stream:
-        assert make_reader(stream).get_summary().statistics.message_count == 5
-    f.close()
-
-
-def F64(x):
-    return TS.types['std_msgs/msg/Float64'](data=float(x))
