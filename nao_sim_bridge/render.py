@@ -12,8 +12,8 @@ PNGs are written with matplotlib (Agg, no display needed).
 Video of a recorded run (:func:`render_bag`, used by ``nao_scenario --video``): the bag's
 ``/sim/ground_truth/torso`` (base_link pose) and ``/joint_states`` set the model's ``qpos`` (zero-order
 hold at each video frame, ``mj_kinematics`` only: no physics is re-run), ``/sim/push`` (WrenchStamped,
-``frame_id = body@duration_s``) draws a red arrow ending at the pushed body while the push acts, length
-``ARROW_M_PER_N`` per newton. Frame k shows bag time ``t_0 + k / fps`` (t_0 = first ground-truth stamp).
+``frame_id = body@duration_s[@axes]``) draws a red arrow pointing at the pushed body while the push acts,
+``ARROW_M_PER_N`` long per newton. Frame k shows bag time ``t_0 + k / fps`` (t_0 = first ground-truth stamp).
 """
 from __future__ import annotations
 
@@ -150,8 +150,9 @@ def _ffmpeg() -> str | None:
         return shutil.which('ffmpeg')
 
 
-ARROW_M_PER_N = 0.01      # push arrow length per force [m/N]
-ARROW_MAX_M = 0.4
+ARROW_M_PER_N = 0.03      # push arrow length per force [m/N]
+ARROW_MAX_M = 0.5
+ARROW_GAP_M = 0.06        # the arrow head stops this far from the pushed body's origin (outside the torso)
 
 
 @dataclass
@@ -212,7 +213,9 @@ def _arrows(run: BagRun, t: int, model: mujoco.MjModel, data: mujoco.MjData) -> 
             except KeyError:
                 head = data.xpos[model.body('base_link').id].copy()
             length = min(ARROW_MAX_M, ARROW_M_PER_N * float(np.linalg.norm(force)))
-            out.append((head - force / np.linalg.norm(force) * length, head))
+            direction = force / np.linalg.norm(force)
+            head = head - direction * ARROW_GAP_M
+            out.append((head - direction * length, head))
     return out
 
 
