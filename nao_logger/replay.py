@@ -109,7 +109,7 @@ def replay(path, *, rate: float = 1.0, topics: Sequence[str] | None = None, loop
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
         pubs[topic] = node.create_publisher(message_class(msgtype), topic, qos)
-    clock_pub = node.create_publisher(Clock, CLOCK, QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)) \
+    clock_pub = node.create_publisher(Clock, CLOCK, QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)) \
         if clock_hz > 0 else None
     deadline = time.monotonic() + wait_for_subscribers_s
     while time.monotonic() < deadline and not all(p.get_subscription_count() > 0 for p in pubs.values()):

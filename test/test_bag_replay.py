@@ -79,5 +79,5 @@ def test_replay_process_republishes_in_order_with_clock(tmp_path):
     got, clocks = first, first_clocks
     assert [g[0] for g in got] == [float(i) for i in range(n)]
     assert clocks and clocks == sorted(clocks) and 50.0 <= clocks[0] and clocks[-1] <= 50.95 + 1e-9
-    # recorded span 0.95 s at rate 2 -> >= 0.475 s of wall time (sleep never wakes early; loose lower bound)
-    assert got[-1][1] - got[0][1] >= 0.4
+    # /clock at 100 Hz of bag time over the 0.95 s span, not one tick per message (pacing: the fake-clock test)
+    assert clocks[-1] - clocks[0] == pytest.approx(0.95) and len(clocks) == 96

@@ -6,6 +6,7 @@ import re
 from pathlib import Path
 
 from nao_walk.interfaces import topics as W
+from nao_walk.interfaces.records import LipmRecord
 
 LAYOUT = Path(__file__).resolve().parents[1] / 'config' / 'foxglove_layout.json'
 
@@ -28,10 +29,11 @@ def test_layout_panels_and_message_paths():
     for path in paths:
         topic = path.split('.')[0]
         assert topic in known, path
-        m = re.fullmatch(r'/walk/lipm\.data\[(\d+)\]', path)
-        if m:
-            assert int(m.group(1)) < W.LIPM_SIZE
-    assert f'/walk/lipm.data[{W.LIPM_INDEX["origin_y"]}]' in paths      # Fig. 8.4's pendulum origin
+        m = re.fullmatch(r'/walk/lipm\.position\[(\d+)\]', path)
+        if m:                                                          # a record: JointState name/position
+            assert int(m.group(1)) < len(LipmRecord.names())
+    origin_y = LipmRecord.names().index('origin_y')
+    assert f'/walk/lipm.position[{origin_y}]' in paths                 # Fig. 8.4's pendulum origin
     for c in cfg.values():
         if 'yAxisLabel' in c:
             assert c['title'].endswith(']') or '[' in c['title']           # units in every plot title

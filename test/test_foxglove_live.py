@@ -35,14 +35,17 @@ def _receive(ws, timeout_s):
 
 def test_websocket_client_subscribes_and_receives_transforms(tmp_path):
     domain = random.randint(1, 100)
-    port = random.randint(20000, 40000)
-    proc = T.start(T.console_script('nao_foxglove') + ['--ros-args', '-p', f'port:={port}'],
-                   T.ros_env(tmp_path / 'log', domain), tmp_path / 'foxglove.log')
+    log = tmp_path / 'foxglove.log'
+    proc = T.start(T.console_script('nao_foxglove') + ['--ros-args', '-p', 'port:=0'],     # a free port
+                   T.ros_env(tmp_path / 'log', domain), log)
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=domain)
     node = rclpy.create_node('foxglove_test', context=ctx)
     pub = node.create_publisher(JointState, '/joint_states', QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
     try:
+        assert T.wait_until(lambda: 'WebSocket server on ws://127.0.0.1:' in log.read_text(), 30.0,
+                            step=lambda: time.sleep(0.1)), log.read_text()
+        port = int(log.read_text().split('ws://127.0.0.1:')[1].split()[0])
         ws = None
         deadline = time.monotonic() + 30
         while ws is None and time.monotonic() < deadline:

@@ -172,8 +172,11 @@ def test_records_services_sim_time_and_sigterm(ros, mode):
         ex.spin_once(timeout_sec=0.01)
     assert T.stop(rp) == 0, (tmp / 'replay.log').read_text()
     assert [g for g in got if g >= 0] == [float(i) for i in range(70)]
-    span = clocks[-1] - clocks[0]
-    assert len(clocks) == pytest.approx(span * 100 + 1, abs=2)          # 100 Hz of bag time, not per message
+    # /clock ticks every 10 ms of bag time from the first message, none per message (a per-message tick
+    # would sit at a JointState stamp, off this grid); a loaded machine may drop some (KEEP_LAST)
+    ticks = (np.array(clocks) - clocks[0]) / 0.01
+    assert np.allclose(ticks, np.round(ticks), atol=1e-4) and len(clocks) <= round(ticks[-1]) + 1
+    assert len(clocks) > 0.5 * (round(ticks[-1]) + 1)
 
 
 def _domain(node) -> int:

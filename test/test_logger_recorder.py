@@ -178,8 +178,9 @@ def test_split_by_bag_time_and_size_make_files_of_one_bag(tmp_path):
     bag = rec.start()
     A = TS.types['std_msgs/msg/Float64MultiArray']
     L = TS.types['std_msgs/msg/MultiArrayLayout']
-    for i in range(40):                                      # 40 x ~850 bytes
-        rec.push(tid, i, serialize(A(layout=L(dim=[], data_offset=0), data=np.full(100, float(i))),
+    rng = np.random.default_rng(1)
+    for i in range(40):                                      # 40 x ~850 bytes that zstd cannot shrink
+        rec.push(tid, i, serialize(A(layout=L(dim=[], data_offset=0), data=rng.normal(size=100)),
                                    'std_msgs/msg/Float64MultiArray'))
     rec.stop()
     rec.close()
