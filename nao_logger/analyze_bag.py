@@ -67,6 +67,7 @@ WANTED = {
                   f'{W.COM_STATE}.twist.twist.linear.x'],
     W.TORSO_TILT: [f'{W.TORSO_TILT}.data'],
     W.CMD_VEL: [f'{W.CMD_VEL}.linear.x'],
+    W.CMD_VEL_STAMPED: [f'{W.CMD_VEL_STAMPED}.twist.linear.x'],
     W.PUSH: [f'{W.PUSH}.wrench.force.x', f'{W.PUSH}.wrench.force.y', f'{W.PUSH}.wrench.force.z'],
     W.GT_TORSO: [f'{W.GT_TORSO}.pose.pose.position.x', f'{W.GT_TORSO}.pose.pose.position.y'],
     W.GT_COM: [f'{W.GT_COM}.point.y'],
@@ -120,6 +121,13 @@ def _get(data: dict, name: str):
 SWITCH_MASK_S = 0.03     # measured velocity left out this close to a support switch [s]
 
 
+def cmd_field(d: dict) -> str:
+    """The commanded forward velocity: /cmd_vel, else /cmd_vel_stamped (the runner's timeline, stamped
+    for the cycle it applies to)."""
+    plain = f'{W.CMD_VEL}.linear.x'
+    return plain if plain in d else f'{W.CMD_VEL_STAMPED}.twist.linear.x'
+
+
 def scenario_start(bag: str | Path, d: dict, t0: float | None = None) -> tuple[float, str]:
     """(scenario start in bag time [s], where it came from); see the module doc."""
     if t0 is not None:
@@ -132,9 +140,9 @@ def scenario_start(bag: str | Path, d: dict, t0: float | None = None) -> tuple[f
             start = None
         if start is not None:
             return float(start), str(summary)
-    cmd = d.get(f'{W.CMD_VEL}.linear.x')
+    cmd = d.get(cmd_field(d))
     if cmd is not None and len(cmd.t_s):
-        return float(cmd.t_s[0]), f'first {W.CMD_VEL}'
+        return float(cmd.t_s[0]), f'first {cmd.topic}'
     starts = [s.t_s[0] for s in d.values() if len(s.t_s)]
     return (float(min(starts)) if starts else 0.0), 'bag start'
 
@@ -249,7 +257,7 @@ def analyze(bag: str | Path, out_dir: str | Path, *, push_threshold_n: float = 1
         [[ws('com', 1, 'CoM y (filtered estimate, walking frame)', c),
           ws('origin', 1, 'pendulum origin y (walking frame)', c),
           gt_y('CoM y (simulation ground truth, world axes, aligned at the start)', c)],
-         [force(1, 'push force y (world)', c)]],
+         [force(1, 'push force y (axes of its frame_id: world or heading)', c)]],
         'Fig. 8.4: lateral CoM and pendulum origin, ' + (A.push_title(lat, t0) if lat else 'no lateral push in this run'),
         marks=marks, ylabels=['lateral position y [m]', 'force [N]'])
     fro = next((p for p in pushes if p.direction == 'frontal'), None)
@@ -259,20 +267,20 @@ def analyze(bag: str | Path, out_dir: str | Path, *, push_threshold_n: float = 1
             [[s(f'{W.COM_STATE}.twist.twist.linear.x', 'CoM velocity x (filtered)', 'm/s', c)],
              [s(_lipm('s_x'), 'planned step length s_x', 'm', c)],
              [ws('com', 0, 'CoM x (walking frame)', c), ws('origin', 0, 'pendulum origin x (walking frame)', c)],
-             [force(0, 'push force x (world)', c)]],
+             [force(0, 'push force x (axes of its frame_id: world or heading)', c)]],
             'Fig. 8.6: sagittal motion, ' + A.push_title(fro, t0), marks=marks,
             ylabels=['velocity [m/s]', 'step length [m]', 'position x [m]', 'force [N]'])
     else:
         summary['missing'].append('frontal push (fig_8_6 not drawn)')
     fig('fig_8_8_speed_tracking.png',
         [[s(f'{W.COM_STATE}.twist.twist.linear.x', 'CoM velocity x (filtered)', 'm/s'),
-          s(f'{W.CMD_VEL}.linear.x', 'commanded velocity x', 'm/s')],
+          s(cmd_field(d), 'commanded velocity x', 'm/s')],
          [s(_lipm('s_x'), 'planned step length s_x', 'm')],
          [s(f'{W.TORSO_TILT}.data', 'additional torso tilt', 'rad')]],
         'Fig. 8.8: speed tracking by torso tilt', marks=marks,
         ylabels=['velocity x [m/s]', 'step length [m]', 'tilt [rad]'])
     t_v, vx = _get(d, f'{W.COM_STATE}.twist.twist.linear.x')
-    t_cmd, vc = _get(d, f'{W.CMD_VEL}.linear.x')
+    t_cmd, vc = _get(d, cmd_field(d))
     if t_v is not None and t_cmd is not None:
         summary['speed_tracking'] = A.error_stats(t_v, vx, t_cmd, vc)
     t_p, vp = lipm['predicted_vx']
