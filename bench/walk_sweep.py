@@ -43,7 +43,8 @@ import numpy as np
 
 RESULTS = Path(__file__).resolve().parent / 'results'
 SECTIONS = {'lipm': 'lipm', 'lipm_model': 'model', 'gait': 'gait', 'swing': 'swing', 'speed': 'speed',
-            'tilt_filter': 'tilt', 'com_filter': 'com_filter', 'kinematics': None}
+            'tilt_filter': 'tilt', 'com_filter': 'com_filter', 'support': 'support',
+            'balance': 'balance', 'kinematics': None}
 
 
 class OverrideError(ValueError):

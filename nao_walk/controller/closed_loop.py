@@ -20,7 +20,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from nao_walk.description.robot_model import JOINT_NAMES
 from nao_walk.estimation.fall_detector import FallDetector
+from nao_walk.estimation.support_foot import foot_load
+from nao_walk.gait.ankle_balance import AnkleBalance, AnkleOffsets
+from nao_walk.lipm.pendulum_model import FootLoad
 from nao_walk.gait.engine import GaitState, WalkTargets
 from nao_walk.estimation.state_estimation import Estimate, StateEstimator, filter_prior_origin
 from nao_walk.controller.walk_config import WalkConfig
@@ -50,6 +54,7 @@ class WalkController:
         self.kinematics = WalkKinematics(self.estimator.kin, iterations=c.ik_iterations,
                                          tolerance_m=c.ik_tolerance_m, posture=posture)
         self.fall = FallDetector()
+        self.balance = AnkleBalance(c.balance)
         self.last: ControllerOutput | None = None
 
     def _filter_origin(self) -> tuple[float, float] | None:
@@ -69,13 +74,34 @@ class WalkController:
         support = self.walker.support
         origin = self._filter_origin()
         est = self.estimator.update(t, q_meas, gyro, accel, fsr, support, origin)
-        targets = self.walker.update(t, est.com, est.support, fallen=fallen)
+        share, force = foot_load(fsr, support.other)
+        targets = self.walker.update(t, est.com, est.support, fallen=fallen,
+                                     load=FootLoad(share, force))
         q = self.kinematics.solve(SIDE_NAME[targets.support], targets.com, swing_matrix(targets),
                                   torso_rpy(targets), targets.torso_pitch, targets.arm_swing)
+        g = np.asarray(gyro, dtype=float).ravel()
+        offsets = self.balance.update(float(g[0]), float(g[1]), dt) if g.size >= 2 \
+            else AnkleOffsets()
+        if self.balance.enabled and targets.state == GaitState.WALKING:
+            q = apply_support_offsets(q, SIDE_NAME[targets.support], offsets)
         out = ControllerOutput(q, targets.stiffness, est, targets,
                                self.kinematics.last.com_error_m)
         self.last = out
         return out
+
+
+_JOINT = {n: i for i, n in enumerate(JOINT_NAMES)}
+
+
+def apply_support_offsets(q: Array, support: str, offsets: AnkleOffsets) -> Array:
+    """``q`` (a copy) with the balance offsets [rad] added to the support leg's AnklePitch,
+    AnkleRoll and HipPitch (``support`` 'left' | 'right')."""
+    pre = 'L' if support == 'left' else 'R'
+    out = np.array(q, dtype=float)
+    out[_JOINT[pre + 'AnklePitch']] += offsets.ankle_pitch
+    out[_JOINT[pre + 'AnkleRoll']] += offsets.ankle_roll
+    out[_JOINT[pre + 'HipPitch']] += offsets.hip_pitch
+    return out
 
 
 @dataclass

@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, fields
 
 from nao_walk.estimation.com_filter import ComFilterParams
+from nao_walk.gait.ankle_balance import AnkleBalanceParams
 from nao_walk.gait.engine import GaitParams
 from nao_walk.lipm.phase import LipmParams
 from nao_walk.lipm.pendulum_model import PendulumModelParams
@@ -26,7 +27,7 @@ class WalkConfigError(ValueError):
 
 SECTIONS = {'lipm': LipmParams, 'lipm_model': PendulumModelParams, 'gait': GaitParams, 'swing': SwingParams, 'speed': SpeedParams,
             'tilt_filter': TiltFilterParams, 'com_filter': ComFilterParams,
-            'support': SupportParams}
+            'support': SupportParams, 'balance': AnkleBalanceParams}
 KINEMATICS_KEYS = {'ik_iterations': int, 'ik_tolerance_m': float}
 
 
@@ -59,6 +60,7 @@ class WalkConfig:
     tilt: TiltFilterParams = field(default_factory=TiltFilterParams)
     com_filter: ComFilterParams = field(default_factory=ComFilterParams)
     support: SupportParams = field(default_factory=SupportParams)
+    balance: AnkleBalanceParams = field(default_factory=AnkleBalanceParams)
     ik_iterations: int = 3
     ik_tolerance_m: float = 1e-4
 
@@ -76,6 +78,7 @@ class WalkConfig:
                    tilt=_build('tilt_filter', cfg.get('tilt_filter')),
                    com_filter=_build('com_filter', cfg.get('com_filter')),
                    support=_build('support', cfg.get('support')),
+                   balance=_build('balance', cfg.get('balance')),
                    ik_iterations=int(kin.get('ik_iterations', 3)),
                    ik_tolerance_m=float(kin.get('ik_tolerance_m', 1e-4)))
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from nao_walk.gait.engine import CommandResult, GaitParams, GaitState, WalkingEngine, WalkTargets
 from nao_walk.lipm.phase import ComState, LipmParams, PendulumPhase, Side
-from nao_walk.lipm.pendulum_model import PendulumModel, PendulumModelParams, PendulumOutput
+from nao_walk.lipm.pendulum_model import FootLoad, PendulumModel, PendulumModelParams, PendulumOutput
 from nao_walk.gait.speed_controller import SpeedParams
 from nao_walk.gait.swing_foot import SwingParams
 
@@ -29,10 +29,10 @@ class Walker:
         self.output: PendulumOutput | None = None
 
     def update(self, t: float, com: ComState | None, com_side: Side | None = None,
-               fallen: bool = False) -> WalkTargets:
+               fallen: bool = False, load: FootLoad | None = None) -> WalkTargets:
         """One cycle at ``t`` [s] with the filtered CoM state in the ground frame of
         ``com_side`` (default: the model's support side)."""
-        self.output = self.model.update(t, com, com_side, self.engine.gait_command())
+        self.output = self.model.update(t, com, com_side, self.engine.gait_command(), load)
         return self.engine.update(t, self.output, fallen=fallen)
 
     def set_command(self, vx: float, vy: float = 0.0, wz: float = 0.0) -> CommandResult:

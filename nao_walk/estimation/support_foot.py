@@ -116,3 +116,22 @@ class SupportFootDetector:
             cop_l = foot_cop(f[:4], self.positions[:4], m)
             cop_r = foot_cop(f[4:], self.positions[4:], m)
         return SupportEstimate(self.support, contact, fl, fr, w, cop_l, cop_r, switched, bad)
+
+
+# weights of the cells LFsrFL LFsrFR LFsrRL LFsrRR RFsrFL RFsrFR RFsrRL RFsrRR: outer edge cells
+# count more than inner ones, so the share crosses 1/2 only once the CoP has moved well onto a foot
+OUTER_WEIGHT = 0.8
+INNER_WEIGHT = 0.3
+CELL_WEIGHTS = np.array([OUTER_WEIGHT, INNER_WEIGHT, OUTER_WEIGHT, INNER_WEIGHT,
+                         INNER_WEIGHT, OUTER_WEIGHT, INNER_WEIGHT, OUTER_WEIGHT])
+
+
+def foot_load(forces: ArrayLike, side: Side) -> tuple[float, float]:
+    """(weighted share, force [N]) of the foot ``side``: ``sum_side w_i F_i / sum w_i F_i``
+    over all 8 cells (0.5 with no load at all); non-finite/negative cells count 0."""
+    f, _ = _clean(forces)
+    wf = CELL_WEIGHTS * f
+    total = float(wf.sum())
+    part = wf[:4] if side == Side.LEFT else wf[4:]
+    force = float((f[:4] if side == Side.LEFT else f[4:]).sum())
+    return (float(part.sum()) / total if total > 1e-9 else 0.5), force

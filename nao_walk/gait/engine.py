@@ -69,6 +69,9 @@ class GaitParams:
     max_swing_speed_mps: float = 1.5
     arm_swing_rad_per_m: float = 2.0
     torso_pitch_offset_rad: float = 0.0
+    # CoM target ahead of the model CoM by this much per m/s of forward command [s]: the real
+    # CoM leads the pendulum as the speed lean of peers' walks (~2 cm at full speed)
+    com_lean_s: float = 0.0
     fallen_stiffness: float = 0.1
     auto_start: bool = True
     speed_control: bool = True
@@ -377,14 +380,20 @@ class WalkingEngine:
             swing = FootPose(i.swing_last.x, i.swing_last.y, 0.0, i.swing_last.yaw)
         else:
             pred = p.prediction
-            xy, vel = (pred.x, pred.y), (pred.vx, pred.vy)
+            xy, vel = (pred.x + self.gp.com_lean_s * self.cmd.vx, pred.y), (pred.vx, pred.vy)
             model_v = (p.model_now.vx, p.model_now.vy)
-            progress = phase_progress(p.elapsed_s + self.lp.dead_time_s,
-                                      p.remaining_s - self.lp.dead_time_s)
+            ahead = self.lp.dead_time_s + self.sp.lead_s
+            progress = phase_progress(p.elapsed_s + ahead, p.remaining_s - ahead)
             target = FootPose(p.step.x, p.step.y, 0.0, p.step.theta)
             raw = swing_pose(i.swing_start, target, progress, self.sp, lift=not p.final_phase)
             if p.final_phase:
                 raw = i.swing_last
+            elif p.swing_contact and progress >= self.sp.contact_hold_progress:
+                # touched down early: the sole stays where it landed (no sliding, no kick)
+                raw = FootPose(i.swing_last.x, i.swing_last.y, raw.z, i.swing_last.yaw)
+            if p.overtime_s > 0 and not p.final_phase:
+                raw = replace(raw, z=-min(self.sp.overtime_descent_mps * p.overtime_s,
+                                          self.sp.overtime_depth_m))
             vmax, h = self.gp.max_swing_speed_mps, max(dt, 0.01)
             swing = FootPose(_ramp(i.swing_last.x, raw.x, vmax, h),
                              _ramp(i.swing_last.y, raw.y, vmax, h), raw.z, raw.yaw)

@@ -23,6 +23,10 @@ class SwingFootError(ValueError):
 class SwingParams:
     step_height_m: float = 0.02
     reach_fraction: float = 0.8     # fraction of the phase after which x, y, yaw are held
+    overtime_descent_mps: float = 0.1   # waiting for load past t_e: the sole goes on down
+    overtime_depth_m: float = 0.01      # ... at most this far below the floor
+    contact_hold_progress: float = 0.5  # FSR contact after this progress: x, y, yaw held
+    lead_s: float = 0.0                 # swing trajectory evaluated this much ahead (servo lag)
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.step_height_m) and 0 <= self.step_height_m <= 0.1):

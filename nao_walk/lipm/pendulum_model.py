@@ -56,15 +56,32 @@ class PendulumModelParams:
     alternative_window: int = 12      # samples of its least-squares fit (2 = thesis two-point)
     alternative_speed_gain: float = 0.5  # 0 = thesis step (speed only via torso tilt)
     open_loop_after_s: float = 0.025  # lipm_model node: CoM state silent this long -> open loop
+    # support switch on measured load transfer (instead of at the model time t_e)
+    switch_on_load: bool = False
+    load_share_min: float = 0.5       # weighted FSR share the new support foot must carry
+    load_force_min_n: float = 5.0     # and this much force [N]
+    min_phase_fraction: float = 0.5   # no load switch before this fraction of the planned phase
+    max_overtime_s: float = 0.1       # past t_e without load transfer this long: switch anyway
 
     def __post_init__(self) -> None:
         for name in ('lateral_y0_gain_s', 'lateral_y0_max_m', 'final_step_max_m',
-                     'final_timeout_phases', 'alternative_speed_gain', 'open_loop_after_s'):
+                     'final_timeout_phases', 'alternative_speed_gain', 'open_loop_after_s',
+                     'load_share_min', 'load_force_min_n', 'min_phase_fraction',
+                     'max_overtime_s'):
             val = getattr(self, name)
             if not math.isfinite(val) or val < 0:
                 raise PendulumModelError(f'{name} must be finite and >= 0')
         if self.alternative_window < 2:
             raise PendulumModelError('alternative_window must be >= 2')
+
+
+@dataclass(frozen=True)
+class FootLoad:
+    """Measured load of the swing foot (the next support): ``share`` = its weighted part of
+    both feet's FSR force (0..1), ``force_n`` [N] its total force."""
+
+    share: float
+    force_n: float
 
 
 @dataclass(frozen=True)
@@ -120,6 +137,8 @@ class PendulumOutput:
     last_step: Step | None = None
     final_phase: bool = False
     stood: bool = False
+    overtime_s: float = 0.0
+    swing_contact: bool = False
     phase: PendulumPhase | None = None
 
     @property
@@ -151,11 +170,12 @@ class PendulumModel:
         self.elapsed = 0.0
         self.final_next = False
         self.final_phase = False
+        self.overtime = 0.0
         self._t_prev: float | None = None
 
     # --- per cycle ------------------------------------------------------------------------
     def update(self, t: float, com: ComState | None, com_side: Side | None,
-               command: GaitCommand) -> PendulumOutput:
+               command: GaitCommand, load: FootLoad | None = None) -> PendulumOutput:
         """One cycle at node time ``t`` [s] (see the module docstring)."""
         dt = 0.0 if self._t_prev is None or not math.isfinite(t) \
             else min(max(t - self._t_prev, 0.0), 0.1)
@@ -176,7 +196,7 @@ class PendulumModel:
             dt = 0.0
         else:
             meas = self._measurement(com, com_side, command)
-        return self._walk(t, dt, meas, command)
+        return self._walk(t, dt, meas, command, load)
 
     def _idle(self, t: float, meas: ComState | None) -> PendulumOutput:
         rest = ComState(0.0, 0.0, 0.0, 0.0)
@@ -229,8 +249,24 @@ class PendulumModel:
         fit = self._alt.fit(self._t_prev, t_model, k)
         return fit if all(math.isfinite(v) for v in fit) else None
 
+    def _switch_now(self, ph: PendulumPhase, dt: float, load: FootLoad | None) -> tuple[bool, bool]:
+        """(switch, by_load): at the model time t_e, or -- with ``switch_on_load`` -- once the
+        new foot carries the weight after the minimum phase, waiting past t_e at most
+        ``max_overtime_s``."""
+        due = ph.t_e - ph.t <= 0.5 * max(dt, 0.01) or bool(ph.status & Status.SWITCH_NOW)
+        o = self.opt
+        if not o.switch_on_load or load is None:
+            return due, False
+        loaded = (math.isfinite(load.share) and load.share >= o.load_share_min
+                  and load.force_n >= o.load_force_min_n)
+        planned = self.elapsed + max(ph.t_e - ph.t, 0.0)
+        if loaded and self.elapsed >= o.min_phase_fraction * planned:
+            return True, True
+        self.overtime = self.overtime + dt if due else 0.0
+        return due and self.overtime >= o.max_overtime_s, False
+
     def _walk(self, t: float, dt: float, meas: ComState | None,
-              command: GaitCommand) -> PendulumOutput:
+              command: GaitCommand, load: FootLoad | None = None) -> PendulumOutput:
         ph = self.phase
         k = self.lp.k
         self.elapsed += dt
@@ -255,9 +291,11 @@ class PendulumModel:
             self._t_prev = t
             return out
         switched, last = False, None
-        if not self.final_phase and (ph.t_e - ph.t <= 0.5 * max(dt, 0.01)
-                                     or ph.status & Status.SWITCH_NOW):
-            switched, last = True, ph.step
+        switch, by_load = (False, False) if self.final_phase else self._switch_now(ph, dt, load)
+        if switch:
+            # a load switch happens where the swing sole is (commanded), not where it was planned
+            switched, last = True, command.other_sole if by_load else ph.step
+            self.overtime = 0.0
             self.side = self.side.other
             self.final_phase, self.final_next = self.final_next, False
             new = lipm.to_next_frame(last, used)
@@ -272,4 +310,6 @@ class PendulumModel:
                               prediction=pred, model_now=lipm.com_at(ph, ph.t, k), measured=used,
                               elapsed_s=self.elapsed, closed_loop=meas is not None,
                               switched=switched, last_step=last,
-                              final_phase=self.final_phase, phase=ph)
+                              final_phase=self.final_phase, overtime_s=self.overtime,
+                              swing_contact=load is not None and load.force_n >= self.opt.load_force_min_n,
+                              phase=ph)
