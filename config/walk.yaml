@@ -35,6 +35,13 @@ lipm_model:
   alternative_window: 12        # samples of the least-squares fit (2 = thesis two-point: falls at 3 mm noise)
   alternative_speed_gain: 0.5   # 0 = thesis step (speed neutral, only torso tilt regulates)
   open_loop_after_s: 0.025      # node: no /walk/com_state for this long -> run the model open loop
+  # support switch on measured load transfer (FSR, cells weighted outer 0.8 / inner 0.3) instead
+  # of at the model time t_e; the next phase starts from the measured CoM at the switch
+  switch_on_load: false
+  load_share_min: 0.5           # weighted share of both feet's force the new support foot must carry
+  load_force_min_n: 5.0         # ... and at least this force [N]
+  min_phase_fraction: 0.5       # no load switch before this fraction of the planned phase
+  max_overtime_s: 0.1           # past t_e without load transfer this long: switch anyway
 gait:
   max_forward_speed_mps: 0.20   # largest speed that walked 30 s on 3 of 3 noise seeds (bench/walk_speed.py; 0.25 falls)
   max_backward_speed_mps: 0.05  # -0.1 and -0.15 m/s fell in 3 of 4 closed-loop runs (2026-12-13); -0.05 walked 20 s
@@ -50,6 +57,7 @@ gait:
   max_swing_speed_mps: 1.5      # rate limit of the swing-sole target in x/y
   arm_swing_rad_per_m: 2.0      # ShoulderPitch offset per metre of foot x difference
   torso_pitch_offset_rad: 0.0   # constant torso pitch added to the PI output
+  com_lean_s: 0.0               # CoM target ahead of the model by this x forward command [s]
   fallen_stiffness: 0.1
   auto_start: true              # a non-zero command starts walking from stand
   speed_control: true
@@ -57,6 +65,10 @@ gait:
 swing:
   step_height_m: 0.03           # swing apex; 0.02 scuffed the floor at 0.2 m/s in MuJoCo (fell within 10 s)
   reach_fraction: 0.9           # x/y/yaw target reached at 90 % of the phase, then held (0.8: 1 of 3 noise seeds survived 0.2 m/s, bench/walk_sweep.py)
+  overtime_descent_mps: 0.1     # switch_on_load: waiting for load past t_e, the sole goes on down ...
+  overtime_depth_m: 0.01        # ... at most this far below the floor
+  contact_hold_progress: 0.5    # FSR contact of the swing foot after this progress: x/y/yaw held
+  lead_s: 0.0                   # swing trajectory ends this much before the switch (servo lag) [s]
 speed:
   kp_rad_per_mps: 0.15
   ki_rad_per_m: 0.6
@@ -84,6 +96,21 @@ support:
   min_contact_force_n: 3.0
   switch_fraction: 0.75
   gait_switch_fraction: 0.55
+balance:
+  # support-leg gyro feedback (nao_walk.gait.ankle_balance): offset = -gain * filtered rate
+  ankle_pitch_gain_s: 0.0       # rad per rad/s of torso pitch rate at the support AnklePitch
+  ankle_roll_gain_s: 0.0        # rad per rad/s of torso roll rate at the support AnkleRoll
+  hip_pitch_gain_s: 0.0         # rad per rad/s of torso pitch rate at the support HipPitch
+  filter_time_s: 0.02           # gyro low-pass time constant
+  lead_s: 0.0                   # rate predicted this far ahead (command dead time)
+  max_offset_rad: 0.1
 kinematics:
   ik_iterations: 3              # CoM fixed-point iterations of the whole-body IK (thesis 8.2: 3)
   ik_tolerance_m: 1.0e-4        # stop iterating below this CoM error
+fall:
+  # walking_engine's fall detector on the low-passed torso tilt. In MuJoCo foot impacts swing
+  # the 0.3 s filtered tilt up to 0.60 rad while upright; after a real fall it passes 1.0 rad
+  # 0.09 s after the simulator's own fall flag.
+  tilt_limit_rad: 0.9           # ~52 deg; the sim's ground-truth flag uses 60 deg
+  tau_s: 0.3
+  hold_s: 0.1

@@ -22,21 +22,24 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from nao_walk.description.params import config_defaults
+
 
 class AnkleBalanceError(ValueError):
     """Invalid gains or filter settings."""
 
 
 @dataclass(frozen=True)
+@config_defaults('walk', 'balance')
 class AnkleBalanceParams:
     """``config/walk.yaml`` section ``balance`` [rad per rad/s, s, rad]."""
 
-    ankle_pitch_gain_s: float = 0.0
-    ankle_roll_gain_s: float = 0.0
-    hip_pitch_gain_s: float = 0.0
-    filter_time_s: float = 0.02
-    lead_s: float = 0.0
-    max_offset_rad: float = 0.1
+    ankle_pitch_gain_s: float
+    ankle_roll_gain_s: float
+    hip_pitch_gain_s: float
+    filter_time_s: float
+    lead_s: float
+    max_offset_rad: float
 
     def __post_init__(self) -> None:
         for name in self.__dataclass_fields__:

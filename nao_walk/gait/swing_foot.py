@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from nao_walk.description.params import config_defaults
 
 
 class SwingFootError(ValueError):
@@ -20,13 +21,14 @@ class SwingFootError(ValueError):
 
 
 @dataclass(frozen=True)
+@config_defaults('walk', 'swing')
 class SwingParams:
-    step_height_m: float = 0.02
-    reach_fraction: float = 0.8     # fraction of the phase after which x, y, yaw are held
-    overtime_descent_mps: float = 0.1   # waiting for load past t_e: the sole goes on down
-    overtime_depth_m: float = 0.01      # ... at most this far below the floor
-    contact_hold_progress: float = 0.5  # FSR contact after this progress: x, y, yaw held
-    lead_s: float = 0.0                 # swing trajectory evaluated this much ahead (servo lag)
+    step_height_m: float
+    reach_fraction: float  # fraction of the phase after which x, y, yaw are held
+    overtime_descent_mps: float   # waiting for load past t_e: the sole goes on down
+    overtime_depth_m: float       # ... at most this far below the floor
+    contact_hold_progress: float  # FSR contact after this progress: x, y, yaw held
+    lead_s: float                 # swing trajectory ends this much earlier (servo lag) [s]
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.step_height_m) and 0 <= self.step_height_m <= 0.1):
