@@ -333,3 +333,49 @@ def test_held_robot_does_not_switch_support():
         assert abs(tg.phase_time) < 1e-9
     assert switches == 0 and tg.state == GaitState.WALKING
     assert tg.swing.z < 0.005                   # the swing foot comes down and waits
+
+
+def _load_walker(**model_kw):
+    from dataclasses import replace
+    return Walker(model=replace(PendulumModelParams(), switch_on_load=True, **model_kw))
+
+
+def _run_loaded(walker, plant, seconds, load_of):
+    """``load_of(targets_of_the_last_cycle)`` -> FootLoad for the next cycle."""
+    from nao_walk.lipm.pendulum_model import FootLoad
+    out, tg = [], None
+    for n in range(int(round(seconds / DT))):
+        load = FootLoad(0.0, 0.0) if tg is None else load_of(tg)
+        tg = walker.update(n * DT, plant.measured(), walker.support, load=load)
+        plant.apply(tg)
+        out.append(tg)
+    return out
+
+
+def test_waiting_for_load_pushes_the_swing_sole_below_the_floor():
+    from nao_walk.lipm.pendulum_model import FootLoad
+    w = _load_walker(max_overtime_s=0.2)
+    plant = IdealPlant(w)
+    w.set_command(0.0, 0.0, 0.0)
+    w.request_start()
+    out = _run_loaded(w, plant, 3.0, lambda tg: FootLoad(0.0, 0.0))
+    waiting = [tg for tg in out if tg.state == GaitState.WALKING and tg.swing.z < 0]
+    assert waiting, 'the swing sole never went below the floor while waiting for load'
+    assert min(tg.swing.z for tg in waiting) == pytest.approx(-w.sp.overtime_depth_m)
+
+
+def test_early_touchdown_holds_the_swing_sole_where_it_landed():
+    from nao_walk.lipm.pendulum_model import FootLoad
+    w = _load_walker(min_phase_fraction=0.95)
+    plant = IdealPlant(w)
+    w.set_command(0.15, 0.0, 0.0)
+    # contact (small share: no switch) once the swing foot passed 60 % of its phase
+    out = _run_loaded(w, plant, 4.0,
+                      lambda tg: FootLoad(0.2, 20.0) if tg.progress > 0.6 else FootLoad(0.0, 0.0))
+    held = 0
+    for a, b in zip(out, out[1:]):
+        if (a.state == b.state == GaitState.WALKING and not b.switched and a.progress > 0.6
+                and b.support == a.support):
+            assert (b.swing.x, b.swing.y, b.swing.yaw) == (a.swing.x, a.swing.y, a.swing.yaw)
+            held += 1
+    assert held > 10

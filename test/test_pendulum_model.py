@@ -447,3 +447,74 @@ def test_inverse_step_is_an_involution_and_inverts_frames(step):
     # the current sole's origin seen from the sole at ``step``
     o = lipm.to_next_frame(step, ComState(0.0, 0.0, 0.0, 0.0))
     assert (o.x, o.y) == pytest.approx((inv.x, inv.y), abs=1e-12)
+
+
+# --- support switch on measured load transfer ---------------------------------------------
+
+def _load_model(**kw) -> PendulumModel:
+    from dataclasses import replace
+    opt = replace(PendulumModelParams(), switch_on_load=True, **kw)
+    return PendulumModel(LP, opt)
+
+
+def _walk_with_load(model, load_at, n_cycles=60):
+    """In-place walk on an ideal plant; ``load_at(elapsed_s, output)`` gives the FootLoad of a
+    cycle. Returns the outputs up to and including the first switch."""
+    from nao_walk.lipm.pendulum_model import FootLoad
+    plant = IdealPlant(START_LEFT)
+    outs, out = [], None
+    for n in range(n_cycles):
+        elapsed = model.elapsed if model.phase is not None else 0.0
+        load = load_at(elapsed, out) if out is not None else FootLoad(0.0, 0.0)
+        out = model.update(n * DT, plant.com, Side.LEFT, _cmd(), load)
+        outs.append(out)
+        if out.switched:
+            return outs
+        plant.apply(out)
+    return outs
+
+
+def test_load_switch_waits_past_t_e_until_the_new_foot_carries_the_weight():
+    from nao_walk.lipm.pendulum_model import FootLoad
+    clock = _walk_with_load(PendulumModel(LP), lambda e, o: FootLoad(0.0, 0.0))
+    t_clock = len(clock) * DT           # model-time switch (option off)
+    late = t_clock + 0.05
+
+    loaded = _walk_with_load(_load_model(max_overtime_s=0.5),
+                             lambda e, o: FootLoad(0.9, 80.0) if e >= late - 1e-9 else FootLoad(0.1, 2.0))
+    assert loaded[-1].switched
+    assert len(loaded) * DT == pytest.approx(late + DT, abs=1.5 * DT)
+    waiting = [o for o in loaded if o.overtime_s > 0]
+    assert waiting and max(o.overtime_s for o in waiting) >= 0.04
+
+
+def test_load_switch_gives_up_waiting_after_the_overtime_cap():
+    from nao_walk.lipm.pendulum_model import FootLoad
+    clock = _walk_with_load(PendulumModel(LP), lambda e, o: FootLoad(0.0, 0.0))
+    capped = _walk_with_load(_load_model(max_overtime_s=0.08),
+                             lambda e, o: FootLoad(0.0, 0.0))
+    assert capped[-1].switched
+    extra = (len(capped) - len(clock)) * DT
+    assert 0.06 <= extra <= 0.11
+
+
+def test_early_touchdown_does_not_switch_before_the_minimum_phase():
+    from nao_walk.lipm.pendulum_model import FootLoad
+    clock = _walk_with_load(PendulumModel(LP), lambda e, o: FootLoad(0.0, 0.0))
+    planned = len(clock) * DT
+    outs = _walk_with_load(_load_model(min_phase_fraction=0.5),
+                           lambda e, o: FootLoad(0.9, 80.0))     # loaded from the start
+    assert outs[-1].switched
+    switch_elapsed = len(outs) * DT
+    assert 0.5 * planned - 2 * DT <= switch_elapsed < planned - 2 * DT
+    # the completed step is where the swing sole is (the command's other sole), not the plan
+    assert outs[-1].last_step == _cmd().other_sole
+
+
+def test_a_plain_weight_share_below_the_threshold_does_not_switch_early():
+    """The old swing foot touching with little weight (share 0.3) is no switch."""
+    from nao_walk.lipm.pendulum_model import FootLoad
+    clock = _walk_with_load(PendulumModel(LP), lambda e, o: FootLoad(0.0, 0.0))
+    outs = _walk_with_load(_load_model(max_overtime_s=0.05), lambda e, o: FootLoad(0.3, 40.0))
+    assert len(outs) >= len(clock)
+    assert outs[-1].swing_contact

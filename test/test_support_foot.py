@@ -52,3 +52,18 @@ def test_no_contact_and_bad_cells():
         SupportParams(switch_fraction=0.3)
     with pytest.raises(SupportFootError):
         SupportFootDetector(positions=np.zeros((4, 2)))
+
+
+def test_foot_load_weights_outer_cells_and_handles_bad_cells():
+    import math as _m
+    from nao_walk.estimation.support_foot import INNER_WEIGHT, OUTER_WEIGHT, foot_load
+    from nao_walk.lipm.phase import Side as _S
+    # left foot 10 N on its outer (FL, RL) cells, right foot 10 N on its inner (FL, RL) cells
+    f = [5.0, 0.0, 5.0, 0.0, 5.0, 0.0, 5.0, 0.0]
+    share, force = foot_load(f, _S.LEFT)
+    assert force == 10.0
+    assert share == OUTER_WEIGHT / (OUTER_WEIGHT + INNER_WEIGHT)
+    assert foot_load(f, _S.RIGHT)[0] == 1.0 - share
+    assert foot_load([0.0] * 8, _S.LEFT) == (0.5, 0.0)
+    nan = [_m.nan, -3.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0]
+    assert foot_load(nan, _S.LEFT) == (0.0, 0.0)

@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 
 from nao_walk.description.robot_model import JOINT_NAMES
 from nao_walk.estimation.fall_detector import FallDetector
+from nao_walk.estimation.odometry import FootstepOdometry
 from nao_walk.estimation.support_foot import foot_load
 from nao_walk.gait.ankle_balance import AnkleBalance, AnkleOffsets
 from nao_walk.lipm.pendulum_model import FootLoad
@@ -55,6 +56,11 @@ class WalkController:
                                          tolerance_m=c.ik_tolerance_m, posture=posture)
         self.fall = FallDetector()
         self.balance = AnkleBalance(c.balance)
+        # footstep odometry as the state_estimator node keeps it: composed at each support
+        # switch with the other sole's FK pose of the cycle before
+        self.odometry = FootstepOdometry(c.lipm.foot_separation_m, self.walker.support)
+        self._last_other = None
+        self.odom: tuple[float, float, float] = self.odometry.robot_pose()
         self.last: ControllerOutput | None = None
 
     def _filter_origin(self) -> tuple[float, float] | None:
@@ -74,6 +80,10 @@ class WalkController:
         support = self.walker.support
         origin = self._filter_origin()
         est = self.estimator.update(t, q_meas, gyro, accel, fsr, support, origin)
+        if est.switched and self._last_other is not None:
+            self.odometry.set_support(est.support, self._last_other)
+        self._last_other = est.other_sole
+        self.odom = self.odometry.robot_pose(est.com.x, est.com.y, est.torso_rpy[2])
         share, force = foot_load(fsr, support.other)
         targets = self.walker.update(t, est.com, est.support, fallen=fallen,
                                      load=FootLoad(share, force))
@@ -120,6 +130,7 @@ class RunLog:
     phase_time: list = field(default_factory=list)
     step_x: list = field(default_factory=list)
     torso_pitch: list = field(default_factory=list)
+    odom: list = field(default_factory=list)       # footstep odometry x, y, yaw (odom frame)
     fallen: bool = False
     fall_time_s: float | None = None
 
@@ -153,6 +164,7 @@ def run(sim, controller: WalkController, duration_s: float, schedule=None,
         log.phase_time.append(tg.phase_time)
         log.step_x.append(tg.step.x)
         log.torso_pitch.append(tg.torso_pitch)
+        log.odom.append(controller.odom)
         if sim.fallen and not log.fallen:
             log.fallen, log.fall_time_s = True, t
     return log
