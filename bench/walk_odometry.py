@@ -106,10 +106,12 @@ def main(args=None) -> int:
     tasks = [(flat, s, c, a.duration) for c in cases for s in a.seeds]
     with Pool(a.jobs) as pool:
         rows = list(pool.imap(run_case, tasks))
-    print(f'{"cmd":>16} {"seed":>4} {"fell":>5} {"dist":>6} {"err_m":>6} {"err%":>6} {"yaw_err":>7}')
+    print('dist = CoM path length (includes the lateral sway), net = straight-line displacement')
+    print(f'{"cmd":>16} {"seed":>4} {"fell":>5} {"dist":>6} {"net":>6} {"err_m":>6} {"%dist":>6} {"%net":>6} {"yaw_err":>7}')
     for r in rows:
         print(f'{",".join(f"{v:g}" for v in r["cmd"]):>16} {r["seed"]:4d} {r["fallen"]!s:>5} '
-              f'{r["distance_m"]:6.2f} {r["pos_err_m"]:6.3f} {r["pos_err_pct"]:6.1f} '
+              f'{r["distance_m"]:6.2f} {r["net_m"]:6.2f} {r["pos_err_m"]:6.3f} {r["pos_err_pct"]:6.1f} '
+              f'{100 * r["pos_err_m"] / max(r["net_m"], 1e-9):6.1f} '
               f'{r["yaw_err_rad"]:+7.3f}')
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / f'{tag}.json').write_text(json.dumps({'argv': sys.argv, 'code': info, 'rows': rows},

@@ -29,7 +29,7 @@ along the foot, y left, z up), torso tilt (PI speed control), arm hint.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import Enum
 
 from nao_walk.lipm import phase as lipm
