@@ -87,8 +87,10 @@ def flat_key(flat: dict) -> str:
 
 def run_walk(flat: dict, seed: int, vx: float, duration_s: float, *, start_s: float = 1.0,
              settle_s: float = 3.0, pushes: list | None = None, after_push_s: float | None = None,
-             sim_overrides: dict | None = None) -> dict:
-    """One closed-loop run; returns the metrics described in the module docstring.
+             sim_overrides: dict | None = None, vy: float = 0.0, wz: float = 0.0) -> dict:
+    """One closed-loop run; returns the metrics described in the module docstring
+    (``vy`` [m/s], ``wz`` [rad/s]: lateral and yaw command given with ``vx``; then also
+    ``v_true_y_mps`` and ``yaw_rate_radps``, line fits of torso y and yaw).
 
     ``pushes``: list of (time_s, (fx, fy, fz) [N], duration_s) applied at the torso; with
     ``after_push_s`` the run ends that long after the last push (survival window)."""
@@ -108,7 +110,7 @@ def run_walk(flat: dict, seed: int, vx: float, duration_s: float, *, start_s: fl
 
     def schedule(t, sim_, ctl_):
         if not state['started'] and t >= start_s - 1e-9:
-            ctl_.walker.set_command(vx)
+            ctl_.walker.set_command(vx, vy, wz)
             ctl_.walker.request_start()
             state['started'] = True
         while pending and t >= pending[0][0] - 1e-9:
@@ -145,9 +147,12 @@ def run_walk(flat: dict, seed: int, vx: float, duration_s: float, *, start_s: fl
     res['v_mean_mps'] = res['dist_m'] / walked if walked > 0 else math.nan
     if w.sum() > 50:
         res['v_true_mps'] = float(np.polyfit(t[w], tor[w, 0], 1)[0])
+        res['v_true_y_mps'] = float(np.polyfit(t[w], tor[w, 1], 1)[0])
+        res['yaw_rate_radps'] = float(np.polyfit(t[w], yaw[w], 1)[0])
         res['v_est_mps'] = float(np.nanmean(est[w, 2]))
     else:
         res['v_true_mps'] = res['v_est_mps'] = math.nan
+        res['v_true_y_mps'] = res['yaw_rate_radps'] = math.nan
     res['yaw_drift_rad'] = float(yaw[-1] - yaw[i0])
     res['y_drift_m'] = float(tor[-1, 1] - tor[i0, 1])
     res['mean_torso_pitch_rad'] = float(np.mean(np.asarray(log.torso_pitch)[w])) if w.sum() else math.nan
