@@ -37,6 +37,8 @@ lipm_model:
   open_loop_after_s: 0.025      # node: no /walk/com_state for this long -> run the model open loop
   # support switch on measured load transfer (FSR, cells weighted outer 0.8 / inner 0.3) instead
   # of at the model time t_e; the next phase starts from the measured CoM at the switch
+  # off: 10 s in-process runs, seed 0/1 (machine loaded): 0.2 m/s 0.175 m/s true (clock switch
+  # 0.205-0.211), one fall at 10.9 s; 0.3 m/s falls at 3.0-5.0 s either way
   switch_on_load: false
   load_share_min: 0.5           # weighted share of both feet's force the new support foot must carry
   load_force_min_n: 5.0         # ... and at least this force [N]
@@ -68,6 +70,10 @@ swing:
   overtime_descent_mps: 0.1     # switch_on_load: waiting for load past t_e, the sole goes on down ...
   overtime_depth_m: 0.01        # ... at most this far below the floor
   contact_hold_progress: 0.5    # FSR contact of the swing foot after this progress: x/y/yaw held
+  # the swing sole lags its target by ~70-80 ms (40 ms dead time + servo lag): at the switch it is
+  # still ~1 cm up and 0.1 rad toe-down (0.2 m/s, seed 0); lead_s 0.03-0.04 lands it flat at t_e
+  # and without the PI walks +0.09 m/s at a 0.2 command (-0.11 with lead 0), but with the PI on
+  # it fell within 2-4 s at 0.2 and 0.3 m/s (10 s runs, seed 0): kept at 0
   lead_s: 0.0                   # swing trajectory ends this much before the switch (servo lag) [s]
 speed:
   kp_rad_per_mps: 0.15
@@ -97,7 +103,10 @@ support:
   switch_fraction: 0.75
   gait_switch_fraction: 0.55
 balance:
-  # support-leg gyro feedback (nao_walk.gait.ankle_balance): offset = -gain * filtered rate
+  # support-leg gyro feedback (nao_walk.gait.ankle_balance): offset = -gain * filtered rate.
+  # In-process only (the node graph does not apply it yet). 0.05/0.03 halves the support sole's
+  # pitch rms at 0.25 m/s (0.053 -> 0.022 rad) but walks slower (0.2 m/s: 0.148-0.157 true) and
+  # does not keep 0.3 m/s up (falls 3.6-5.0 s, seed 0/1, 10 s): off
   ankle_pitch_gain_s: 0.0       # rad per rad/s of torso pitch rate at the support AnklePitch
   ankle_roll_gain_s: 0.0        # rad per rad/s of torso roll rate at the support AnkleRoll
   hip_pitch_gain_s: 0.0         # rad per rad/s of torso pitch rate at the support HipPitch
