@@ -10,8 +10,8 @@ or engine, see bench/walk_sweep.py). Line fits after ``--settle`` s: true x / y 
 (world axes; the robot starts facing +x) and yaw rate [rad/s]; errors against the command.
 The in-place case ``0,0,0`` gives the drift speed.
 
-Usage:
-  python bench/walk_directions.py --cases -0.15,0,0 0,0.15,0 0,-0.15,0 0,0,0.8 0.2,0,0.4 0,0,0 \
+Usage (a case starting with '-' needs a leading space, or argparse takes it for an option):
+  python bench/walk_directions.py --cases ' -0.15,0,0' 0,0.15,0 0,-0.15,0 0,0,0.8 0.2,0,0.4 0,0,0 \
       --seeds 0 1 2 --duration 30
 Output: bench/results/<tag>.json (every run); table on stdout.
 """
@@ -53,7 +53,8 @@ def _job(task) -> dict:
 def main(args=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument('--overrides', default='{}', help='JSON {"section.key": value}')
-    p.add_argument('--cases', nargs='+', default=['-0.15,0,0', '0,0.15,0', '0,-0.15,0', '0,0,0'])
+    p.add_argument('--cases', nargs='+', default=['-0.15,0,0', '0,0.15,0', '0,-0.15,0', '0,0,0'],
+                   help="commands 'vx,vy,wz' [m/s, m/s, rad/s]; write ' -0.15,0,0' for a negative vx")
     p.add_argument('--seeds', type=int, nargs='+', default=[0, 1])
     p.add_argument('--duration', type=float, default=30.0)
     p.add_argument('--settle', type=float, default=3.0)
@@ -62,7 +63,7 @@ def main(args=None) -> int:
     a = p.parse_args(args)
     flat = json.loads(a.overrides)
     nest(flat)
-    cases = [tuple(float(v) for v in c.split(',')) for c in a.cases]
+    cases = [tuple(float(v) for v in c.strip().split(',')) for c in a.cases]
     tag = a.tag or time.strftime('directions_%Y%m%dT%H%M%S', time.gmtime())
     info = code_info()
     print(f'overrides {json.dumps(flat, sort_keys=True)}; cases {cases}; seeds {a.seeds}; '
