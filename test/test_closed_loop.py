@@ -110,7 +110,7 @@ def test_turns_in_place_on_an_angular_command():
     assert not log.fallen
     yaw = np.unwrap(np.array(log.torso)[:, 3])
     turned = yaw[-1] - yaw[0]
-    # 10 s at 0.4 rad/s = 4 rad commanded (ramp 0.4 s); measured 2026-12-13: 3.1 rad
+    # 10 s at 0.4 rad/s = 4 rad commanded (ramp 0.4 s); measured: 3.1 rad
     assert 2.8 <= turned <= 4.4, f'turned {turned:.2f} rad'
     x, y = np.array(log.torso)[-1, :2] - np.array(log.torso)[0, :2]
     assert np.hypot(x, y) < 0.4                        # stays roughly on the spot
@@ -121,6 +121,43 @@ def test_side_steps_on_a_lateral_command():
     assert not log.fallen
     torso = np.array(log.torso)
     dy = torso[-1, 1] - torso[0, 1]
-    # measured 2026-12-13: 0.41 m (and 0.2 m backwards: the in-place drift)
+    # measured: 0.41 m (and 0.2 m backwards: the in-place drift)
     assert 0.3 <= dy <= 0.6, f"{dy:.2f} m sideways in 10 s at 0.05 m/s"
     assert abs(np.unwrap(torso[:, 3])[-1] - torso[0, 3]) < 0.3    # without turning
+
+
+def _sole_pitch_rms(balance_gains, duration_s=5.0, vx=0.25):
+    """RMS [rad] of the support sole's true pitch (simulator) after the first 2 s of walking."""
+    import math
+    from dataclasses import replace
+    from nao_walk.controller.walk_config import WalkConfig
+    cfg = WalkConfig.load({'gait': {'max_forward_speed_mps': vx}})
+    cfg = replace(cfg, balance=replace(cfg.balance, ankle_pitch_gain_s=balance_gains[0],
+                                       ankle_roll_gain_s=balance_gains[1]))
+    sim, ctl = SimRobot(), WalkController(cfg)
+    soles = {1: sim.model.body('l_sole').id, -1: sim.model.body('r_sole').id}
+    pitch = []
+
+    def schedule(t, sim_, ctl_):
+        if abs(t - 1.0) < 1e-6:
+            ctl_.walker.set_command(vx)
+        if sim_.fallen:
+            raise StopIteration
+        if t > 3.0 and ctl_.last is not None:
+            r = sim_.data.xmat[soles[int(ctl_.last.targets.support)]].reshape(3, 3)
+            pitch.append(math.atan2(-r[2, 0], math.hypot(r[0, 0], r[1, 0])))
+
+    try:
+        run(sim, ctl, duration_s, schedule, RunLog())
+    except StopIteration:
+        pass
+    return float(np.sqrt(np.mean(np.square(pitch)))), len(pitch)
+
+
+def test_gyro_feedback_keeps_the_support_sole_flatter():
+    """The feedback's sign reduces the support foot's tilt (the estimator's flat-foot premise):
+    0.25 m/s, where the sole rocks on heel and toe without it."""
+    off, n_off = _sole_pitch_rms((0.0, 0.0))
+    on, n_on = _sole_pitch_rms((0.05, 0.03))
+    assert n_on >= 150 and n_off >= 150
+    assert on < 0.8 * off

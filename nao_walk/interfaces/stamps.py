@@ -1,7 +1,8 @@
 """Message stamps as integer nanoseconds of the node clock (sim time under use_sim_time).
 
-The lockstep matches answers to cycles by stamp, so stamps are compared as integers, never
-as floats; seconds are only for arithmetic on durations.
+The lockstep matches answers to cycles by stamp, so stamps are compared as integers, never as
+floats. Seconds are ``ns * 1e-9`` everywhere (nodes and the in-process loop alike), so the
+same stamp gives the same float in every process (``sec + nanosec * 1e-9`` rounds differently).
 """
 from __future__ import annotations
 
@@ -22,5 +23,5 @@ def ns_to_stamp(ns: int) -> Time:
 
 
 def stamp_to_s(stamp: Time) -> float:
-    """Seconds of a builtin_interfaces/Time (for durations; compare stamps with stamp_to_ns)."""
-    return stamp.sec + stamp.nanosec * 1e-9
+    """Seconds of a stamp as integer ns x 1e-9 (for arithmetic; compare with stamp_to_ns)."""
+    return stamp_to_ns(stamp) * 1e-9

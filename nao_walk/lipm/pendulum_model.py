@@ -31,6 +31,7 @@ from enum import IntEnum
 from nao_walk.lipm import phase as lipm
 from nao_walk.lipm.phase import ComState, LipmParams, PendulumPhase, Side, Status, Step, StepCommand
 from nao_walk.description.params import config_defaults
+from nao_walk.description.names import DCM_CYCLE_S
 
 
 class PendulumModelError(ValueError):
@@ -109,7 +110,7 @@ class GaitCommand:
 class PendulumOutput:
     """Model state after one cycle; positions in the ground frame of ``side`` [m, m/s, s].
 
-    Everything but ``phase`` travels on /walk/lipm (:mod:`nao_walk.nodes.lipm_msg`).
+    Everything but ``phase`` travels on /walk/lipm (:class:`nao_walk.interfaces.records.LipmRecord`).
     ``active``: a phase runs (False while idle); ``phase_time``, ``t_b``, ``t_e``: model times;
     ``step``: planned next footstep; ``origin``: pendulum origin (x, y); ``prediction``: model
     CoM ``dead_time_s`` ahead (the CoM target); ``model_now``: model CoM now (its velocity is
@@ -255,7 +256,7 @@ class PendulumModel:
         """(switch, by_load): at the model time t_e, or -- with ``switch_on_load`` -- once the
         new foot carries the weight after the minimum phase, waiting past t_e at most
         ``max_overtime_s``."""
-        due = ph.t_e - ph.t <= 0.5 * max(dt, 0.01) or bool(ph.status & Status.SWITCH_NOW)
+        due = ph.t_e - ph.t <= 0.5 * max(dt, DCM_CYCLE_S) or bool(ph.status & Status.SWITCH_NOW)
         o = self.opt
         if not o.switch_on_load or load is None:
             return due, False
@@ -301,7 +302,7 @@ class PendulumModel:
             self.side = self.side.other
             self.final_phase, self.final_next = self.final_next, False
             new = lipm.to_next_frame(last, used)
-            self._alt.seed(t, new.x, new.vx, k, max(dt, 0.01))
+            self._alt.seed(t, new.x, new.vx, k, max(dt, DCM_CYCLE_S))
             # in the final phase the step is where the old support sole stays
             self._begin_phase(new, command.command,
                               inverse_step(last) if self.final_phase else None)
