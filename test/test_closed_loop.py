@@ -161,3 +161,40 @@ def test_gyro_feedback_keeps_the_support_sole_flatter():
     on, n_on = _sole_pitch_rms((0.05, 0.03))
     assert n_on >= 150 and n_off >= 150
     assert on < 0.8 * off
+
+
+def _walk_lifted(command, duration_s):
+    """Walk ``command`` (vx, vy, wz) from t = 1 s with the speed limits lifted to it (the
+    shipped limits clamp backward walking to 0.05 m/s) on the default noise seed."""
+    from nao_walk.controller.walk_config import WalkConfig
+    vx, vy, wz = command
+    cfg = WalkConfig.load({'gait': {'max_backward_speed_mps': max(-vx, 0.05),
+                                    'max_side_speed_mps': max(abs(vy), 0.15)}})
+    sim, ctl = SimRobot(), WalkController(cfg)
+
+    def schedule(t, sim_, ctl_):
+        if abs(t - 1.0) < 1e-6:
+            ctl_.walker.set_command(*command)
+        if sim_.fallen:
+            raise StopIteration
+
+    log = RunLog()
+    try:
+        run(sim, ctl, 1.0 + duration_s, schedule, log)
+    except StopIteration:
+        pass
+    return log
+
+
+def test_walks_backward_at_0p15_mps_for_10_s():
+    log = _walk_lifted((-0.15, 0.0, 0.0), 10.0)
+    assert not log.fallen
+    x = np.array(log.torso)[:, 0]
+    assert x[-1] - x[100] < -1.0          # measured (seed 0): 0.132 m/s after the ramp
+
+
+def test_walks_sideways_at_0p15_mps_for_10_s():
+    log = _walk_lifted((0.0, 0.15, 0.0), 10.0)
+    assert not log.fallen
+    y = np.array(log.torso)[:, 1]
+    assert y[-1] - y[100] > 0.6           # measured (seed 0): 0.082 m/s, 55 % of the command
