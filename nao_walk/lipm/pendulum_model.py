@@ -21,6 +21,16 @@ at its lateral reversal ``t = 0`` the output says ``stood`` and the model goes i
 
 Without a measurement (``com`` None or implausible) the model runs open loop: its own state
 at ``t + dt`` is the measurement, and the output is flagged ``measured = False``.
+
+Load switch (option ``switch_on_load``, beyond the thesis): with a :class:`FootLoad` of the
+swing foot (weighted FSR share, force) the switch follows the measured load transfer instead
+of the clock: once the new foot carries ``load_share_min`` of the weight (and
+``load_force_min_n``) after ``min_phase_fraction`` of the planned phase, support switches at
+once; at ``t_e`` without that load the phase runs on (``overtime_s`` grows, the engine pushes
+the swing sole down) for at most ``max_overtime_s``. The completed step is then the swing
+sole's commanded pose, and the next phase starts from the measured CoM in the new foot's frame
+(the adaptive update absorbs the difference). Without a load (None: the node graph does not
+carry it yet) the clock switch stays.
 """
 from __future__ import annotations
 
