@@ -8,9 +8,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Mapping
 
+from nao_walk.description.params import ParamsError, coerce
 from nao_walk.description.resources import load_config
 
 
@@ -32,49 +33,50 @@ class Motor:
 
 @dataclass(frozen=True)
 class SimConfig:
-    """All simulation parameters (see ``config/sim.yaml`` for meaning and sources)."""
+    """All simulation parameters; ``config/sim.yaml`` holds their only defaults (meaning and
+    sources there): build with :meth:`load` (or :func:`from_mapping` with every key)."""
 
-    dcm_cycle_s: float = 0.01
-    physics_timestep_s: float = 0.002
-    dead_time_s: float = 0.04
-    sensor_delay_s: float = 0.0
-    integrator: str = 'implicitfast'
-    floor_friction: tuple[float, float, float] = (1.0, 0.005, 0.0001)
-    contact_solref: tuple[float, float] = (0.004, 1.0)
-    hip_yaw_pitch_solref: tuple[float, float] = (0.004, 1.0)
-    position_saturation_error_rad: float = 0.06
-    motors: Mapping[str, Motor] = field(default_factory=dict)
-    joint_armature_leg_kg_m2: float = 0.01
-    joint_armature_arm_kg_m2: float = 0.002
-    joint_damping_nms_rad: float = 0.05
-    joint_frictionloss_nm: float = 0.02
-    standing_stiffness: float = 1.0
-    noise_enabled: bool = True
-    noise_seed: int = 0
-    encoder_bits: int = 12
-    encoder_noise_std_rad: float = 0.0
-    gyro_axes: int = 2
-    gyro_scale_error_rel: float = 0.05
-    gyro_bias_std_rad_s: float = 0.005
-    gyro_noise_std_rad_s: float = 0.003
-    gyro_range_rad_s: float = 8.73
-    accel_scale_error_rel: float = 0.01
-    accel_bias_std_m_s2: float = 0.02
-    accel_noise_std_m_s2: float = 0.02
-    accel_range_m_s2: float = 19.6
-    fsr_scale_error_rel: float = 0.2
-    fsr_noise_std_n: float = 0.1
-    fsr_range_n: tuple[float, float] = (0.0, 25.0)
-    fallen_torso_height_m: float = 0.2
-    fallen_tilt_deg: float = 60.0
-    command_timeout_s: float = 0.5
-    default_push_body: str = 'base_link'
-    clock_mode: str = 'lockstep'
-    lockstep_timeout_s: float = 0.5
-    lockstep_free_after_misses: int = 5
-    realtime_factor: float = 1.0
-    viewer: bool = False
-    publish_ground_truth: bool = True
+    dcm_cycle_s: float
+    physics_timestep_s: float
+    dead_time_s: float
+    sensor_delay_s: float
+    integrator: str
+    floor_friction: tuple[float, float, float]
+    contact_solref: tuple[float, float]
+    hip_yaw_pitch_solref: tuple[float, float]
+    position_saturation_error_rad: float
+    motors: Mapping[str, Motor]
+    joint_armature_leg_kg_m2: float
+    joint_armature_arm_kg_m2: float
+    joint_damping_nms_rad: float
+    joint_frictionloss_nm: float
+    standing_stiffness: float
+    noise_enabled: bool
+    noise_seed: int
+    encoder_bits: int
+    encoder_noise_std_rad: float
+    gyro_axes: int
+    gyro_scale_error_rel: float
+    gyro_bias_std_rad_s: float
+    gyro_noise_std_rad_s: float
+    gyro_range_rad_s: float
+    accel_scale_error_rel: float
+    accel_bias_std_m_s2: float
+    accel_noise_std_m_s2: float
+    accel_range_m_s2: float
+    fsr_scale_error_rel: float
+    fsr_noise_std_n: float
+    fsr_range_n: tuple[float, float]
+    fallen_torso_height_m: float
+    fallen_tilt_deg: float
+    command_timeout_s: float
+    default_push_body: str
+    clock_mode: str
+    lockstep_timeout_s: float
+    lockstep_free_after_misses: int
+    realtime_factor: float
+    viewer: bool
+    publish_ground_truth: bool
 
     def __post_init__(self) -> None:
         if not self.dcm_cycle_s > 0 or not self.physics_timestep_s > 0:
@@ -144,27 +146,25 @@ class SimConfig:
 
 
 def from_mapping(data: Mapping[str, Any]) -> SimConfig:
-    """Build a :class:`SimConfig` from a dict (e.g. parsed YAML); SimConfigError on unknown keys."""
+    """Build a :class:`SimConfig` from a dict with every field (e.g. ``config/sim.yaml``);
+    SimConfigError on unknown or missing keys and on values of the wrong type."""
     names = {f.name: f for f in dataclasses.fields(SimConfig)}
     unknown = sorted(set(data) - set(names))
-    if unknown:
-        raise SimConfigError(f'unknown simulation parameters: {unknown}')
+    missing = sorted(set(names) - set(data))
+    if unknown or missing:
+        raise SimConfigError(f'simulation parameters: unknown {unknown}, missing {missing}')
     kwargs: dict[str, Any] = {}
     for key, value in data.items():
+        kind = str(names[key].type)
         if key == 'motors':
             kwargs[key] = {str(k): v if isinstance(v, Motor) else Motor(
                 float(v['stall_torque_nm']), float(v['noload_speed_rad_s']))
                 for k, v in dict(value).items()}
-        elif key in ('floor_friction', 'contact_solref', 'hip_yaw_pitch_solref', 'fsr_range_n'):
+        elif kind.startswith('tuple'):
             kwargs[key] = tuple(float(x) for x in value)
         else:
-            default = names[key].default
-            if isinstance(default, bool):
-                kwargs[key] = bool(value)
-            elif isinstance(default, int):
-                kwargs[key] = int(value)
-            elif isinstance(default, float):
-                kwargs[key] = float(value)
-            else:
-                kwargs[key] = value
+            try:
+                kwargs[key] = coerce(kind, value, f'sim.{key}')
+            except ParamsError as exc:
+                raise SimConfigError(str(exc)) from None
     return SimConfig(**kwargs)

@@ -50,3 +50,19 @@ def test_v6_cycle_option():
     assert c.substeps == 6 and c.dead_time_substeps == 20 and c.sensor_delay_cycles == 0
     with pytest.raises(SimConfigError, match='not a multiple'):
         SimConfig.load(dcm_cycle_s=0.013)
+
+
+def test_sim_yaml_is_the_only_source_of_defaults():
+    import dataclasses
+    from nao_sim_bridge.sim_config import NODE_KEYS, SimConfig, SimConfigError, from_mapping
+    from nao_walk.description.resources import load_config
+    assert all(f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
+               for f in dataclasses.fields(SimConfig))
+    shipped = {k: v for k, v in load_config('sim').items() if k not in NODE_KEYS}
+    assert set(shipped) == {f.name for f in dataclasses.fields(SimConfig)}
+    partial = dict(shipped)
+    del partial['noise_seed']
+    with pytest.raises(SimConfigError, match='missing'):
+        from_mapping(partial)
+    with pytest.raises(SimConfigError):
+        from_mapping({**shipped, 'noise_enabled': 'yes'})
