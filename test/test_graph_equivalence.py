@@ -16,7 +16,7 @@ from sensor_msgs.msg import Imu, JointState
 
 from nao_walk.controller.closed_loop import WalkController
 from nao_walk.description.robot_model import JOINT_NAMES
-from nao_walk.estimation.support_foot import FSR_NAMES
+from nao_walk.description.names import FSR_NAMES
 from nao_walk.interfaces.records import RecordCodec, TargetsRecord
 from nao_walk.nodes.record_convert import gait_state
 from walking_graph import QOS, WalkingGraph, ns
