@@ -18,8 +18,8 @@ from __future__ import annotations
 
 from nao_walk.gait.engine import CommandResult, GaitParams, GaitState, WalkingEngine, WalkTargets
 from nao_walk.lipm.phase import ComState, LipmParams, PendulumPhase, Side
-from nao_walk.lipm.pendulum_model import (FootLoad, GaitCommand, PendulumModel,
-                                          PendulumModelParams, PendulumOutput)
+from nao_walk.lipm.pendulum_model import (FootLoad, GaitCommand, PendulumModel, PendulumModelParams,
+                                          PendulumOutput)
 from nao_walk.gait.speed_controller import SpeedParams
 from nao_walk.gait.swing_foot import SwingParams
 
