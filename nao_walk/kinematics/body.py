@@ -119,6 +119,8 @@ class Kinematics:
         self._rot_rows = rot
         self._rot_q = self._qsel[rot]
         self._rot_mult, self._rot_offset = self._mult[rot], self._offset[rot]
+        # q · 1 + 0 is q exactly: skip the mimic arithmetic when no joint needs it
+        self._rot_mimic = bool(np.any(self._rot_mult != 1.0) or np.any(self._rot_offset != 0.0))
         self._rot_r, self._rot_rk, self._rot_rk2 = origin_r[rot], origin_rk[rot], origin_rk2[rot]
         pri = driven[self._is_prismatic[driven]]
         self._pri_rows, self._pri_q = pri, self._qsel[pri]
@@ -172,7 +174,9 @@ class Kinematics:
         """Poses of all links, shape (n_links, 4, 4), row i = ``T_base_link[i]`` with
         i = ``self.index[name]`` (order ``self.link_names``)."""
         qv = self.check_q(q)
-        val = qv[self._rot_q] * self._rot_mult + self._rot_offset
+        val = qv[self._rot_q]
+        if self._rot_mimic:
+            val = val * self._rot_mult + self._rot_offset
         s = np.sin(val)[:, None, None]
         c1 = (1.0 - np.cos(val))[:, None, None]
         local = self._template.copy()
@@ -226,14 +230,13 @@ class Kinematics:
         ``frames``: optional result of :meth:`forward_array` for the same q (skips the FK).
         ValueError if the subset has no mass."""
         world = self.forward_array(q) if frames is None else frames
-        if links is None:
-            mass = self._mass
+        if links is None:          # the whole body: the mass is a constant
+            return self.total_mass, (self._mass @ self.link_coms(q, frames=world)) / self.total_mass
+        if isinstance(links, np.ndarray) and links.dtype == bool:
+            mask = links
         else:
-            if isinstance(links, np.ndarray) and links.dtype == bool:
-                mask = links
-            else:
-                mask = self.link_mask(links)
-            mass = self._mass * mask
+            mask = self.link_mask(links)
+        mass = self._mass * mask
         total = float(mass.sum())
         if total <= 0.0:
             raise ValueError('selected links have no mass')
