@@ -44,6 +44,7 @@ from nao_walk.kinematics.body import Kinematics
 from nao_walk.kinematics.leg_geometry import is_rotation
 from nao_walk.kinematics.leg_ik import LEG_JOINTS, LegIk
 from nao_walk.description.robot_model import JOINT_NAMES
+from nao_walk.description.names import SOLE_FRAME
 
 Array = NDArray[np.float64]
 SUPPORT_SIDES = ('left', 'right')
@@ -122,7 +123,7 @@ class WholeBodyIk:
         self._index = {n: i for i, n in enumerate(JOINT_NAMES)}
         self._leg_idx = {s: np.array([self._index[n] for n in LEG_JOINTS[s]])
                          for s in SUPPORT_SIDES}
-        self._sole_idx = {s: self.kin.index[f'{s[0]}_sole'] for s in SUPPORT_SIDES}
+        self._sole_idx = {s: self.kin.index[SOLE_FRAME[s]] for s in SUPPORT_SIDES}
 
     def check(self, targets: BodyTargets) -> None:
         """Raise :class:`WholeBodyIkError` for malformed targets."""
