@@ -11,12 +11,13 @@ import rclpy
 from rcl_interfaces.msg import Log
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64
-from trajectory_msgs.msg import JointTrajectory, MultiDOFJointTrajectory
+from trajectory_msgs.msg import JointTrajectory
 
-from nao_walk.description import transforms as tf
+from nao_walk.interfaces import topics as wt
+from nao_walk.interfaces.records import GAIT_STATES, RecordCodec, TargetsRecord
 from nao_walk.nodes.kinematics_node import KinematicsNode
-from nao_walk.nodes.targets_msg import encode
 
 QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 REACHABLE_COM = (0.01, -0.05, 0.26)
@@ -35,15 +36,16 @@ class Harness:
         self.errors: list[float] = []
         self.reachable: list[bool] = []
         self.logs: list[Log] = []
-        self.node.create_subscription(JointTrajectory, '/joint_commands', self.commands.append,
+        self.node.create_subscription(JointTrajectory, wt.JOINT_COMMANDS, self.commands.append,
                                       QOS)
-        self.node.create_subscription(Float64, '/walk/ik_com_error',
+        self.node.create_subscription(Float64, wt.IK_COM_ERROR,
                                       lambda m: self.errors.append(m.data), QOS)
-        self.node.create_subscription(Bool, '/walk/ik_reachable',
+        self.node.create_subscription(Bool, wt.IK_REACHABLE,
                                       lambda m: self.reachable.append(m.data), QOS)
         self.node.create_subscription(
             Log, '/rosout', lambda m: self.logs.append(m) if m.name == 'kinematics' else None, QOS)
-        self.pub = self.node.create_publisher(MultiDOFJointTrajectory, '/walk/targets', QOS)
+        self.pub = self.node.create_publisher(JointState, wt.TARGETS, QOS)
+        self.codec = RecordCodec(TargetsRecord)
         self.n = 0
 
     def spin_until(self, cond, timeout_s: float) -> bool:
@@ -56,16 +58,19 @@ class Harness:
 
     def connected(self) -> bool:
         return (self.pub.get_subscription_count() > 0
-                and self.node.count_publishers('/walk/ik_reachable') > 0
-                and len(self.node.get_subscriptions_info_by_topic('/walk/ik_reachable')) > 0
-                and len(self.node.get_subscriptions_info_by_topic('/walk/ik_com_error')) > 0)
+                and self.node.count_publishers(wt.IK_REACHABLE) > 0
+                and len(self.node.get_subscriptions_info_by_topic(wt.IK_REACHABLE)) > 0
+                and len(self.node.get_subscriptions_info_by_topic(wt.IK_COM_ERROR)) > 0)
 
     def send(self, com) -> None:
         """One /walk/targets (left support, swing foot beside it) and wait for all answers."""
         self.n += 1
-        stamp = rclpy.time.Time(seconds=1.0 + 0.01 * self.n).to_msg()
-        msg = encode(stamp, 'left', com, (0.0, 0.0), tf.translation([0.0, -0.1, 0.0]),
-                     (0.0, 0.0, 0.0), 0.0, (0.0, 0.0), 1.0)
+        rec = TargetsRecord(support=1, state=GAIT_STATES.index('walking'), com_x=com[0],
+                            com_y=com[1], com_z=com[2], com_vx=0.0, com_vy=0.0, swing_x=0.0,
+                            swing_y=-0.1, swing_z=0.0, swing_yaw=0.0, torso_roll=0.0,
+                            torso_pitch=0.0, arm_swing_left=0.0, arm_swing_right=0.0,
+                            stiffness=1.0, double_support=False)
+        msg = self.codec.to_msg(rec, 1_000_000_000 + 10_000_000 * self.n, 'l_sole')
         n = self.n
         self.pub.publish(msg)
         assert self.spin_until(lambda: len(self.reachable) >= n and len(self.commands) >= n, 5.0)

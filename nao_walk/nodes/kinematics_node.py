@@ -86,8 +86,11 @@ class KinematicsNode(Node):
             self.pub_reachable.publish(Bool(data=bool(result.reachable)))
             line = self.episodes.update(result.reachable, result.com_error_m,
                                         stamp_to_s(msg.header.stamp))
-            if line is not None:
-                (self.get_logger().info if result.reachable else self.get_logger().warning)(line)
+            # two call sites: rclpy fixes a call site's severity on its first use
+            if line is not None and result.reachable:
+                self.get_logger().info(line)
+            elif line is not None:
+                self.get_logger().warning(line)
 
     @staticmethod
     def _trajectory() -> JointTrajectory:
