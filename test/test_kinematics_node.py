@@ -56,10 +56,13 @@ class Harness:
         return cond()
 
     def connected(self) -> bool:
+        # every topic the test reads, matched both ways (a message sent before the match is
+        # lost: the loaded test machine takes seconds to discover)
         return (self.pub.get_subscription_count() > 0
-                and self.node.count_publishers('/walk/ik_reachable') > 0
-                and len(self.node.get_subscriptions_info_by_topic('/walk/ik_reachable')) > 0
-                and len(self.node.get_subscriptions_info_by_topic('/walk/ik_com_error')) > 0)
+                and all(getattr(self.dut, pub).get_subscription_count() > 0
+                        for pub in ('pub_cmd', 'pub_err', 'pub_reachable'))
+                and any(i.node_name == 'kinematics'
+                        for i in self.node.get_publishers_info_by_topic('/rosout')))
 
     def send(self, com) -> None:
         """One /walk/targets (left support, swing foot beside it) and wait for all answers."""
@@ -106,7 +109,7 @@ def test_reachability_and_achieved_error_are_published_and_episodes_logged_once(
     assert np.all(errors[7:] < 1e-3)
     assert all(len(c.points[0].positions) == 26 and np.isfinite(c.points[0].positions).all()
                for c in h.commands)
-    assert h.spin_until(lambda: len(h.logs) >= 2, 2.0)
+    assert h.spin_until(lambda: len(h.logs) >= 2, 10.0)
     warnings = [m.msg for m in h.logs if 'unreachable at' in m.msg]
     recovered = [m.msg for m in h.logs if 'reachable again' in m.msg]
     assert len(warnings) == 1 and 'episode 1' in warnings[0]
