@@ -21,7 +21,6 @@ import os
 import shlex
 import sys
 import time
-from pathlib import Path
 
 from nao_walk.description.resources import share_root
 from nao_walk.tuning import Objective, ParameterSpace, TuneSettings, Tuner
