@@ -39,3 +39,12 @@ def test_space_file(tmp_path):
     path.write_text('swing.step_height_m: [0.02, 0.04]\nspeed.kp_rad_per_mps: [0.0, 0.3]\n')
     assert ParameterSpace.from_file(path).names == ['swing.step_height_m',
                                                     'speed.kp_rad_per_mps']
+
+
+def test_start_gives_the_shipped_values_exactly():
+    space = ParameterSpace()
+    shipped = WalkConfig.load()
+    assert space.overrides(space.start())['lipm']['origin_x_min_m'] == shipped.lipm.origin_x_min_m
+    # out of the bounds: the start is clipped and so is the value
+    tight = ParameterSpace({'swing.step_height_m': (0.04, 0.05)})
+    assert tight.values(tight.start())[0] == 0.04

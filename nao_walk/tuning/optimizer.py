@@ -47,7 +47,9 @@ class TuneSettings:
 
     evaluations: int = 160          # CMA-ES candidates (the shipped config's trial 0 extra)
     population: int = 8
-    sigma: float = 0.25             # initial step in unit coordinates
+    # initial step in unit coordinates: at 0.25 every candidate of a first generation fell in
+    # some case (the stable region around the shipped set is narrow), 0.1 stays near it
+    sigma: float = 0.1
     seed: int = 0                   # optimizer seed
     noise_seeds: tuple[int, ...] = (0, 1)
     push_phases: tuple[float, ...] = (0.25, 0.75)

@@ -74,8 +74,12 @@ class ParameterSpace:
             raise SpaceError('the space needs at least one parameter')
         self.params: tuple[Parameter, ...] = tuple(params)
         self.shipped = WalkConfig.load()
-        for p in self.params:          # every key must exist (WalkConfig.load rejects unknowns)
-            self.value_of(self.shipped, p)
+        # every key must exist (WalkConfig.load rejects unknowns)
+        self._shipped = np.array([self.value_of(self.shipped, p) for p in self.params])
+        low = np.array([p.low for p in self.params])
+        high = np.array([p.high for p in self.params])
+        self._shipped_inside = (self._shipped >= low) & (self._shipped <= high)
+        self._start = np.clip((self._shipped - low) / (high - low), 0.0, 1.0)
         WalkConfig.load(self.overrides(self.start()))
 
     @classmethod
@@ -108,12 +112,15 @@ class ParameterSpace:
             raise SpaceError(f'expected {len(self)} coordinates, got {u.shape}')
         low = np.array([p.low for p in self.params])
         high = np.array([p.high for p in self.params])
-        return low + u * (high - low)
+        out = low + u * (high - low)
+        # the start coordinates give back the shipped values exactly (not rounded twice)
+        exact = (u == self._start) & self._shipped_inside
+        out[exact] = self._shipped[exact]
+        return out
 
     def start(self) -> np.ndarray:
         """Unit coordinates of the shipped values (clipped into the bounds)."""
-        return np.array([np.clip((self.value_of(self.shipped, p) - p.low) / (p.high - p.low),
-                                 0.0, 1.0) for p in self.params])
+        return self._start.copy()
 
     def overrides(self, u: Sequence[float]) -> dict[str, dict[str, float]]:
         """``{section: {key: value}}`` for ``u`` (a partial config/walk.yaml)."""
