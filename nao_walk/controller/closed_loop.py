@@ -19,7 +19,12 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from nao_walk.description.robot_model import JOINT_NAMES
 from nao_walk.estimation.fall_detector import FallDetector
+from nao_walk.estimation.odometry import FootstepOdometry
+from nao_walk.estimation.support_foot import foot_load
+from nao_walk.gait.ankle_balance import AnkleBalance, AnkleOffsets
+from nao_walk.lipm.pendulum_model import FootLoad
 from nao_walk.gait.engine import GaitState, WalkTargets
 from nao_walk.estimation.state_estimation import Estimate, StateEstimator, filter_prior_origin
 from nao_walk.controller.walk_config import WalkConfig
@@ -51,6 +56,12 @@ class WalkController:
         self.kinematics = WalkKinematics(self.estimator.kin, iterations=c.ik_iterations,
                                          tolerance_m=c.ik_tolerance_m, posture=posture)
         self.fall = FallDetector()
+        self.balance = AnkleBalance(c.balance)
+        # footstep odometry as the state_estimator node keeps it: composed at each support
+        # switch with the other sole's FK pose of the cycle before
+        self.odometry = FootstepOdometry(c.lipm.foot_separation_m, self.walker.support)
+        self._last_other = None
+        self.odom: tuple[float, float, float] = self.odometry.robot_pose()
         self.last: ControllerOutput | None = None
 
     def _filter_origin(self) -> tuple[float, float] | None:
@@ -70,13 +81,38 @@ class WalkController:
         support = self.walker.support
         origin = self._filter_origin()
         est = self.estimator.update(t, q_meas, gyro, accel, fsr, support, origin)
-        targets = self.walker.update(t, est.com, est.support, fallen=fallen)
+        if est.switched and self._last_other is not None:
+            self.odometry.set_support(est.support, self._last_other)
+        self._last_other = est.other_sole
+        self.odom = self.odometry.robot_pose(est.com.x, est.com.y, est.torso_rpy[2])
+        share, force = foot_load(fsr, support.other)
+        targets = self.walker.update(t, est.com, est.support, fallen=fallen,
+                                     load=FootLoad(share, force))
         q = self.kinematics.solve(SIDE_NAME[targets.support], targets.com, swing_matrix(targets),
                                   torso_rpy(targets), targets.torso_pitch, targets.arm_swing)
+        g = np.asarray(gyro, dtype=float).ravel()
+        offsets = self.balance.update(float(g[0]), float(g[1]), dt) if g.size >= 2 \
+            else AnkleOffsets()
+        if self.balance.enabled and targets.state == GaitState.WALKING:
+            q = apply_support_offsets(q, SIDE_NAME[targets.support], offsets)
         out = ControllerOutput(q, targets.stiffness, est, targets,
                                self.kinematics.last.com_error_m)
         self.last = out
         return out
+
+
+_JOINT = {n: i for i, n in enumerate(JOINT_NAMES)}
+
+
+def apply_support_offsets(q: Array, support: str, offsets: AnkleOffsets) -> Array:
+    """``q`` (a copy) with the balance offsets [rad] added to the support leg's AnklePitch,
+    AnkleRoll and HipPitch (``support`` 'left' | 'right')."""
+    pre = 'L' if support == 'left' else 'R'
+    out = np.array(q, dtype=float)
+    out[_JOINT[pre + 'AnklePitch']] += offsets.ankle_pitch
+    out[_JOINT[pre + 'AnkleRoll']] += offsets.ankle_roll
+    out[_JOINT[pre + 'HipPitch']] += offsets.hip_pitch
+    return out
 
 
 @dataclass
@@ -95,6 +131,7 @@ class RunLog:
     phase_time: list = field(default_factory=list)
     step_x: list = field(default_factory=list)
     torso_pitch: list = field(default_factory=list)
+    odom: list = field(default_factory=list)       # footstep odometry x, y, yaw (odom frame)
     fallen: bool = False
     fall_time_s: float | None = None
 
@@ -128,6 +165,7 @@ def run(sim, controller: WalkController, duration_s: float, schedule=None,
         log.phase_time.append(tg.phase_time)
         log.step_x.append(tg.step.x)
         log.torso_pitch.append(tg.torso_pitch)
+        log.odom.append(controller.odom)
         if sim.fallen and not log.fallen:
             log.fallen, log.fall_time_s = True, t
     return log

@@ -14,6 +14,7 @@ from pathlib import Path
 import yaml
 
 from nao_walk.estimation.com_filter import ComFilterParams
+from nao_walk.gait.ankle_balance import AnkleBalanceParams
 from nao_walk.gait.engine import GaitParams
 from nao_walk.lipm.phase import LipmParams
 from nao_walk.lipm.pendulum_model import PendulumModelParams
@@ -42,6 +43,7 @@ class IkParams:
 SECTIONS = {'lipm': LipmParams, 'lipm_model': PendulumModelParams, 'gait': GaitParams,
             'swing': SwingParams, 'speed': SpeedParams, 'tilt_filter': TiltFilterParams,
             'com_filter': ComFilterParams, 'support': SupportParams, 'fall': FallParams,
+            'balance': AnkleBalanceParams,
             'kinematics': IkParams}
 
 
@@ -65,6 +67,7 @@ class WalkConfig:
     com_filter: ComFilterParams = field(default_factory=ComFilterParams)
     support: SupportParams = field(default_factory=SupportParams)
     fall: FallParams = field(default_factory=FallParams)
+    balance: AnkleBalanceParams = field(default_factory=AnkleBalanceParams)
     ik: IkParams = field(default_factory=IkParams)
 
     @property
@@ -88,6 +91,7 @@ class WalkConfig:
                    com_filter=_build('com_filter', cfg.get('com_filter')),
                    support=_build('support', cfg.get('support')),
                    fall=_build('fall', cfg.get('fall')),
+                   balance=_build('balance', cfg.get('balance')),
                    ik=_build('kinematics', cfg.get('kinematics')))
 
     @classmethod
