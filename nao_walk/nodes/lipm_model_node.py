@@ -4,12 +4,6 @@ ROS parameter ``strategy`` (default ``config/strategy.yaml``) selects the walkin
 :mod:`nao_walk.strategies` -- ``lipm`` (below), ``lipm_alternative`` (thesis 8.4 x update),
 ``preview`` (cart-table ZMP preview control, parameters ``preview.*``/``preview_model.*`` from
 ``config/preview.yaml``) or ``open_loop`` (no measurement feedback); all publish the same
-walk/lipm.
-
-ROS parameter ``strategy`` (default ``config/strategy.yaml``) selects the walking model of
-:mod:`nao_walk.strategies` -- ``lipm`` (below), ``lipm_alternative`` (thesis 8.4 x update),
-``preview`` (cart-table ZMP preview control, parameters ``preview.*``/``preview_model.*`` from
-``config/preview.yaml``) or ``open_loop`` (no measurement feedback); all publish the same
 /walk/lipm.
 
 Runs :class:`nao_walk.lipm.pendulum_model.PendulumModel` once per walk/com_state message
