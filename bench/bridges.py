@@ -101,14 +101,17 @@ def bench_lola(duration_s: float) -> dict:
                              '--stats-json', str(stats)], env=env,
                             stdout=open(tmp / 'fake.log', 'w'), stderr=subprocess.STDOUT)
     echo = EchoController(domain, head=False)
+    # read_timeout 5 s: a loaded machine stalls the fake for more than the robot's 0.5 s
     bridge = subprocess.Popen([str(BIN / 'lola_bridge'), '--ros-args', '-p',
-                               f'socket_path:={sock}'], env=env,
+                               f'socket_path:={sock}', '-p', 'read_timeout_s:=5.0'], env=env,
                               stdout=open(tmp / 'bridge.log', 'w'), stderr=subprocess.STDOUT)
     try:
         echo.spin(15.0)                              # start-up (rclpy, discovery)
         c0, t0, n0 = _cpu_s(bridge.pid), time.monotonic(), len(echo.stamps)
         echo.spin(duration_s)
         c1, t1, n1 = _cpu_s(bridge.pid), time.monotonic(), len(echo.stamps)
+        conn = len([ln for ln in (tmp / 'bridge.log').read_text().splitlines()
+                    if 'connected to LoLA' in ln])
     finally:
         bridge.send_signal(signal.SIGINT)
         echo.spin(3.0)
@@ -118,13 +121,17 @@ def bench_lola(duration_s: float) -> dict:
         echo.close()
     s = json.loads(stats.read_text())
     lat = np.array(s['latencies_s'])
-    in_time = int(np.sum(lat <= 0.012))
+    stop_line = [ln for ln in (tmp / 'bridge.log').read_text().splitlines()
+                 if 'lola_bridge stopped' in ln]
     return {'mode': 'lola', 'duration_s': duration_s, 'load_avg': os.getloadavg(),
-            'fake_cycles': s['cycles'], 'answered': s['answered'], 'missed': s['missed'],
-            'answered_in_time_fraction': in_time / max(1, s['cycles']),
+            'fake_cycles': s['cycles'], 'answered_in_cycle': s['answered'],
+            'missed': s['missed'], 'late_of_missed': s.get('late'),
+            'answered_in_time_fraction': s['answered'] / max(1, s['cycles']),
+            'fake_cycle_rate_hz': s['cycles'] / (t1 - t0 + 18.0),
+            'bridge_summary': stop_line[-1].split(']: ')[-1] if stop_line else None,
             'latency_median_ms': _pct(lat, 50) * 1e3, 'latency_p99_ms': _pct(lat, 99) * 1e3,
             'joint_states_per_s': (n1 - n0) / (t1 - t0),
-            'bridge_cpu_share': (c1 - c0) / (t1 - t0), 'logs': str(tmp)}
+            'bridge_cpu_share': (c1 - c0) / (t1 - t0), 'connections': conn, 'logs': str(tmp)}
 
 
 def bench_naoqi(duration_s: float) -> dict:

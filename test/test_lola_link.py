@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import socket
 import threading
+import time
 
 import msgpack
 import pytest
@@ -94,4 +95,18 @@ def test_actuator_reader_objects_and_garbage():
         with pytest.raises(LinkClosed):
             ActuatorReader().read(b, 1.0)
     finally:
+        b.close()
+
+
+def test_actuator_reader_without_waiting():
+    a, b = socket.socketpair()
+    try:
+        b.settimeout(1.0)
+        r = ActuatorReader()
+        assert r.read(b, 0.0) is None                 # nothing there: no wait, no error
+        a.sendall(msgpack.packb({'Sonar': [True, True]}))
+        time.sleep(0.05)
+        assert r.read(b, 0.0) == {'Sonar': [True, True]}
+    finally:
+        a.close()
         b.close()

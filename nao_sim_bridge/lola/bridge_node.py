@@ -16,6 +16,7 @@ it exits with code 1 at once. SIGINT/SIGTERM ramp the stiffness down, then exit 
 from __future__ import annotations
 
 import time
+from collections import deque
 from typing import Any
 
 import numpy as np
@@ -53,6 +54,8 @@ class LolaBridgeNode(RobotBridgeNode):
         self.client = LolaClient(str(p['socket_path']), float(p['read_timeout_s']))
         self.core: RobotBridgeCore | None = None
         self.exit_code = 0
+        # per cycle: sensor packet read -> actuator packet sent [s] (wall; diagnostics only)
+        self.turnaround_s: deque[float] = deque(maxlen=100_000)
         self.get_logger().info(
             f"lola_bridge: socket {p['socket_path']}, cycle {self.cycle_s * 1e3:g} ms, stamps "
             f"{p['stamp_source']}, answer wait {float(p['answer_wait_s']) * 1e3:g} ms"
@@ -116,6 +119,7 @@ class LolaBridgeNode(RobotBridgeNode):
         while True:
             cycle = self.cycles           # counts on across reconnects: stamps never go back
             s = decode_sensors(self.client.read_sensors())
+            t_read = time.monotonic()
             ns = self.stamp_ns(cycle)
             core.sensors(ns * 1e-9, s.joint_position, s.joint_stiffness)
             if STOP['requested']:
@@ -135,6 +139,7 @@ class LolaBridgeNode(RobotBridgeNode):
                     self.get_logger().info(f'safety: {state} ({out.safety.reason})')
             if not self.dry_run:
                 self.client.send(encode_actuators(out.positions, out.stiffness))
+                self.turnaround_s.append(time.monotonic() - t_read)
             if cycle % diag_every == 0:
                 self.publish_diagnostics(stamp, sample, 'connected', out.safety.state,
                                          out.safety.reason,
@@ -162,8 +167,13 @@ def main(args: list[str] | None = None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        node.get_logger().info(f'lola_bridge stopped: {node.cycles} cycles, {node.answered} '
-                               f'answered, {node.late} late, {node.rejected} rejected')
+        ta = np.array(node.turnaround_s) * 1e3
+        node.get_logger().info(
+            f'lola_bridge stopped: {node.cycles} cycles, {node.answered} answered, {node.late} '
+            f'late, {node.rejected} rejected; turnaround median '
+            f'{np.median(ta) if ta.size else float("nan"):.2f} ms, p99 '
+            f'{np.percentile(ta, 99) if ta.size else float("nan"):.2f} ms, within '
+            f'{node.cycle_s * 1e3:g} ms {np.mean(ta <= node.cycle_s * 1e3) if ta.size else 0:.3f}')
         node.client.close()
         executor.remove_node(node)
         node.destroy_node()

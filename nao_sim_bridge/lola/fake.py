@@ -38,6 +38,7 @@ class FakeLolaStats:
     cycles: int = 0
     answered: int = 0
     missed: int = 0
+    late: int = 0          # answers that arrived after their cycle ended (applied on arrival)
     rejected: int = 0
     connections: int = 0
     errors: list[str] = field(default_factory=list)
@@ -127,6 +128,12 @@ class FakeLolaServer:
         reader = ActuatorReader()
         next_t = time.monotonic()
         while not self._stop and (max_cycles is None or self.stats.cycles < max_cycles):
+            while self.pace == 'realtime':    # answers to an earlier cycle: applied now, late
+                stale = self._check(reader.read(conn, 0.0))
+                if stale is None:
+                    break
+                self.stats.late += 1
+                self.hw.robot.set_targets(stale.position, stale.stiffness)
             conn.settimeout(1.0)
             try:
                 conn.sendall(encode_sensors(sensors_of(self.hw)))
@@ -205,12 +212,14 @@ def main(argv: list[str] | None = None) -> int:
         server.serve(args.cycles)
     finally:
         s = server.stats
-        print(f'fake_lola: {s.cycles} cycles, {s.answered} answered, {s.missed} missed, '
+        print(f'fake_lola: {s.cycles} cycles, {s.answered} answered, {s.missed} missed '
+              f'({s.late} of them late), '
               f'{s.rejected} rejected, {s.connections} connections', flush=True)
         if args.stats_json:
             import json
             with open(args.stats_json, 'w') as f:
                 json.dump({'cycles': s.cycles, 'answered': s.answered, 'missed': s.missed,
+                           'late': s.late,
                            'rejected': s.rejected, 'latencies_s': s.latencies_s}, f)
         server.close()
     return 0

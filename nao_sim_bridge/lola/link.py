@@ -132,6 +132,18 @@ class ActuatorReader:
         obj = self._next()
         if obj is not None:
             return obj
+        if timeout_s <= 0:                  # only what has arrived already
+            try:
+                sock.settimeout(0.0)
+                chunk = sock.recv(65536)
+            except (BlockingIOError, InterruptedError, socket.timeout):
+                return None
+            except OSError as exc:
+                raise LinkClosed(f'socket error: {exc}') from None
+            if not chunk:
+                raise LinkClosed('client closed the socket')
+            self._unpacker.feed(chunk)
+            return self._next()
         deadline = time.monotonic() + timeout_s
         while True:
             remaining = deadline - time.monotonic()
