@@ -8,7 +8,7 @@
   python bench/bridges.py naoqi [--duration 60]   fake_naoqi (real time, 10 ms DCM) + naoqi_bridge
         + the echo controller sending one HeadYaw point per sample: sample rate (new DCM samples
         per second on /joint_states), getListData / setAlias round trips (median, p99, from this
-        process), DCM time from a sample to the arrival of its answer at the fake, CPU share;
+        process), CPU share of the bridge process;
   python bench/bridges.py walk  [--duration 20]   in-process closed-loop walk (no ROS) with the
         SimRobot at 10 ms and at 12 ms cycle, forward speeds 0.1/0.2/0.3 m/s, seeds 0 1
         (``--speeds``, ``--seeds``); pushes are not part of it (bench/walk_push.py has them).
