@@ -26,6 +26,7 @@ setup(
     entry_points={
         'console_scripts': [
             'nao_model_info = nao_walk.tools.model_info:main',
+            'nao_compare = nao_walk.tools.compare:main',
             'sim_bridge = nao_sim_bridge.bridge_node:main',
             'lola_bridge = nao_sim_bridge.lola.bridge_node:main',
             'fake_lola = nao_sim_bridge.lola.fake:main',
@@ -35,9 +36,11 @@ setup(
             'lipm_model = nao_walk.nodes.lipm_model_node:main',
             'walking_engine = nao_walk.nodes.walking_engine_node:main',
             'kinematics = nao_walk.nodes.kinematics_node:main',
+            'goal_walker = nao_walk.nodes.goal_walker_node:main',
             'nao_scenario = nao_walk.scenario.cli:main',
             'nao_logger = nao_logger.logger_node:main',
             'nao_bag = nao_logger.bag_cli:main',
+            'nao_foxglove = nao_logger.foxglove_live:main',
         ],
     },
 )

@@ -11,8 +11,10 @@ is. In lockstep mode the bridge holds cycle 0 until :meth:`start` has sent the t
 called /sim/start; scenario time 0 is then sim time ``START_S``. In realtime mode t = 0 is
 ``LEAD_S`` after the first ground-truth cycle seen once the node is ``armed``.
 Fault-injection kills (:class:`~nao_walk.scenario.graph.Graph`) act when the node sees their
-time pass (wall-time dependent by nature); /goal_pose is published once at t = 0.
-In: /sim/ground_truth/* and /walk/* into a :class:`~nao_walk.scenario.report.Recording` with
+time pass (wall-time dependent by nature); /goal_pose is published once at t = 0; goal events
+go out on /goal_pose (PoseStamped in their frame) when their time passes, and goal_walker then
+drives /cmd_vel from /odom outside the lockstep (goal runs are not bit-reproducible).
+In: /sim/ground_truth/*, /walk/*, /odom, /plan and /goal_walker/progress into a :class:`~nao_walk.scenario.report.Recording` with
 scenario time [s].
 
 rclpy is imported lazily in :func:`make_runner_node`, so the CLI's --help and validation need no
@@ -25,6 +27,7 @@ import time
 from typing import TYPE_CHECKING
 
 from nao_walk.description.transforms import yaw_of_quaternion_wxyz
+from nao_walk.scenario.goal_report import GoalRecord
 from nao_walk.scenario.report import LipmSample, PushRecord, Recording
 from nao_walk.scenario.graph import Graph
 from nao_walk.scenario.types import CmdVel, Event, Scenario, Timeline
@@ -47,7 +50,8 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
     """
     import rclpy  # noqa: F401
     from geometry_msgs.msg import PointStamped, PoseStamped, TwistStamped, WrenchStamped
-    from nav_msgs.msg import Odometry
+    from diagnostic_msgs.msg import DiagnosticStatus
+    from nav_msgs.msg import Odometry, Path
     from rclpy.node import Node
     from rclpy.parameter import Parameter
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -90,6 +94,8 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
             self.pub_goal = self.create_publisher(PoseStamped, '/goal_pose', QoSProfile(
                 depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
             self.start_client = self.create_client(Trigger, wt.SIM_START)
+            self.pub_goal_event = self.create_publisher(PoseStamped, '/goal_pose',
+                                                        QoSProfile(depth=10))
             self.create_subscription(Odometry, wt.GT_TORSO, self._on_torso, reliable)
             self.create_subscription(Bool, wt.GT_FALLEN, self._on_fallen, reliable)
             self.create_subscription(PointStamped, wt.GT_COM,
@@ -100,6 +106,12 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
             self.create_subscription(JointState, wt.LIPM, self._on_lipm, best_effort)
             self.create_subscription(String, '/walk/gait_state', self._on_gait_state, best_effort)
             self.gait_states: list[list] = []
+            self.goal_active = False
+            self.odom_pose: tuple[float, float, float] | None = None
+            self.create_subscription(Odometry, '/odom', self._on_odom, reliable)
+            self.create_subscription(Path, '/plan', self._on_plan, reliable)
+            self.create_subscription(DiagnosticStatus, '/goal_walker/progress',
+                                     self._on_goal_progress, reliable)
 
         def schedule(self, t0_ns: int) -> None:
             """Send every timed request of the timeline, stamped ``t0_ns`` + its time."""
@@ -167,6 +179,24 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
             if not self.gait_states or self.gait_states[-1][1] != msg.data:
                 self.gait_states.append([round(max(self.t, 0.0), 3), msg.data])
 
+        def _on_odom(self, msg) -> None:
+            p, q = msg.pose.pose.position, msg.pose.pose.orientation
+            self.odom_pose = (p.x, p.y, yaw_of_quaternion_wxyz((q.w, q.x, q.y, q.z)))
+            t = self._rel(msg.header.stamp)
+            if t is not None and t >= 0 and not self.done:
+                self.rec.odom.append((t, *self.odom_pose))
+
+        def _on_plan(self, msg) -> None:
+            if self.t0_ns is not None and not self.done:
+                self.rec.plans.append((max(self.t, 0.0), [ps.pose.position.x for ps in msg.poses],
+                                       [ps.pose.position.y for ps in msg.poses]))
+
+        def _on_goal_progress(self, msg) -> None:
+            if self.t0_ns is None or self.done:
+                return
+            if not self.rec.goal_states or self.rec.goal_states[-1][1] != msg.message:
+                self.rec.goal_states.append((max(self.t, 0.0), msg.message))
+
         def _on_fallen(self, msg) -> None:
             # std_msgs/Bool has no stamp: it belongs to the latest torso cycle (same publish cycle)
             self.fallen = self.fallen or bool(msg.data)
@@ -212,7 +242,7 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
             self._last_progress, self._progress_xy = t, (x, y)
 
         def _record_cmd(self) -> None:
-            if self.t0_ns is None or self.done:
+            if self.t0_ns is None or self.done or self.goal_active:
                 return
             self.rec.cmd.append((self.t, self.cmd.vx_mps, self.cmd.vy_mps, self.cmd.wz_radps))
 
@@ -227,13 +257,34 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
             g.pose.orientation.w = math.cos(scenario.goal_pose[2] / 2)
             self.pub_goal.publish(g)
 
+        def _send_goal(self, ev: Event, t: float) -> None:
+            g = ev.goal
+            msg = PoseStamped()
+            msg.header.frame_id = g.frame
+            msg.header.stamp = self.get_clock().now().to_msg()
+            msg.pose.position.x, msg.pose.position.y = g.x_m, g.y_m
+            msg.pose.orientation.z = math.sin(g.yaw_rad / 2)
+            msg.pose.orientation.w = math.cos(g.yaw_rad / 2)
+            self.pub_goal_event.publish(msg)
+            self.goal_active = True
+            torso = self.rec.torso[-1] if self.rec.torso else None
+            self.rec.goals.append(GoalRecord(
+                t, g.x_m, g.y_m, g.yaw_rad, g.frame,
+                (torso[1], torso[2], torso[4]) if torso else None, self.odom_pose))
+            print(f'goal at t = {t:.2f} s: ({g.x_m:g}, {g.y_m:g}, {g.yaw_rad:g}) in {g.frame}',
+                  flush=True)
+
         def _execute(self, ev: Event, t: float) -> None:
             """Note an event as its time passes (the graph acts on the scheduled copy)."""
             entry = {'t_s': round(t, 4), 'planned_t_s': ev.t_s, 'kind': ev.kind}
             if ev.kind in ('cmd_vel', 'stop'):
+                self.goal_active = False
                 self.cmd = ev.cmd_vel if ev.kind == 'cmd_vel' else CmdVel()
                 entry['cmd_vel'] = [self.cmd.vx_mps, self.cmd.vy_mps, self.cmd.wz_radps]
                 self._record_cmd()
+            if ev.kind == 'goal':
+                self._send_goal(ev, t)
+                entry['goal'] = [ev.goal.x_m, ev.goal.y_m, ev.goal.yaw_rad, ev.goal.frame]
             if ev.kind == 'kill':
                 entry['node'] = ev.node
                 entry['killed'] = graph.kill(ev.node, t)
