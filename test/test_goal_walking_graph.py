@@ -17,6 +17,8 @@ from std_srvs.srv import Trigger
 from nao_walk.planning.pose2d import Pose2D, wrap_angle, yaw_from_quaternion
 from walking_graph import QOS, WalkingGraph
 
+pytestmark = pytest.mark.graph      # starts the node graph as processes (slow)
+
 GOAL = Pose2D(1.5, 0.5, math.pi / 2)
 POSITION_LIMIT_M = 0.2
 YAW_LIMIT_RAD = 0.3

@@ -11,6 +11,8 @@ import pytest
 from nao_walk.tools.compare import strategy_overrides
 from walking_graph import WalkingGraph
 
+pytestmark = pytest.mark.graph      # starts the node graph as processes (slow)
+
 WALK_S = 10.0
 TIMEOUT_S = 600.0          # wall seconds per 10 s of sim time (a loaded 2-core machine)
 # thesis 8.4 as shipped (12-sample fit): falls within the first 10 s in place (in process:

@@ -6,6 +6,8 @@ import pytest
 
 from bridge_graph import FakeRobotGraph
 
+pytestmark = pytest.mark.graph      # starts the node graph as processes (slow)
+
 WALK_S = 10.0
 SPEED_MPS = 0.2
 

@@ -15,6 +15,8 @@ from nao_walk.scenario import cli as runner
 from nao_walk.scenario import graph as scenario_graph
 from nao_walk.scenario import runner_node as scenario_runner_node
 
+pytestmark = pytest.mark.graph      # starts the node graph as processes (slow)
+
 
 def clean_env() -> dict[str, str]:
     env = {k: v for k, v in os.environ.items() if k != '_ROS_WHEELS_BOOTSTRAP_COMPLETE'}

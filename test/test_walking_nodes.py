@@ -16,6 +16,8 @@ import pytest
 from nao_walk.description.resources import load_config
 from walking_graph import WalkingGraph
 
+pytestmark = pytest.mark.graph      # starts the node graph as processes (slow)
+
 WALK = load_config('walk')
 GAIT, LIPM = WALK['gait'], WALK['lipm']
 
