@@ -31,6 +31,7 @@ setup(
             'lipm_model = nao_walk.nodes.lipm_model_node:main',
             'walking_engine = nao_walk.nodes.walking_engine_node:main',
             'kinematics = nao_walk.nodes.kinematics_node:main',
+            'walking_controller = nao_walk.nodes.walking_controller:main',
             'nao_scenario = nao_walk.scenario.cli:main',
             'nao_logger = nao_logger.logger_node:main',
             'nao_bag = nao_logger.bag_cli:main',

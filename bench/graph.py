@@ -1,7 +1,7 @@
 """Benchmark: compute time per cycle of each controller stage, sensor→command latency through
 the node graph, and the real-time factor of the whole graph in lockstep.
 
-    .venv/bin/python bench/graph.py [--sim-s 20]
+    .venv/bin/python bench/graph.py [--sim-s 20] [--composed] [--skip-core]
 
 Part 1 runs the core objects the nodes wrap (StateEstimator.update, WalkingEngine.update,
 WalkKinematics.solve) in-process on a walk-in-place run and times each call.
@@ -9,7 +9,10 @@ Part 2 starts sim_bridge + state_estimator + lipm_model + walking_engine + kinem
 fresh ROS_DOMAIN_ID, localhost discovery), starts walking in place and records, in this
 process, the wall receive time of every /joint_states and /joint_commands message by stamp:
 latency = receive(/joint_commands stamped t_k) − receive(/joint_states stamped t_k), i.e. three
-hops plus three nodes' compute, seen from a fourth process.
+hops plus three nodes' compute, seen from a fourth process. ``--composed`` runs the four
+nodes as one ``walking_controller`` process (chain handed over in process, two process hops per
+cycle) instead of four processes. The load average is printed before and after: the machine is
+shared, and the figures mean little without it.
 """
 from __future__ import annotations
 
@@ -46,9 +49,10 @@ def core_timing(sim_s: float) -> None:
         est = ctl.estimator.update(s.stamp_s, s.joint_position, s.gyro, s.accel, s.fsr,
                                    w.support, ctl._filter_origin())
         b = time.perf_counter()
-        w.output = w.model.update(s.stamp_s, est.com, est.support, w.engine.gait_command())
+        w.output = w.model.update(s.stamp_s, est.com, est.support, w.command)
         b2 = time.perf_counter()
         tg = w.engine.update(s.stamp_s, w.output)
+        w.command = w.engine.gait_command()
         c = time.perf_counter()
         q = ctl.kinematics.solve(SIDE_NAME[tg.support], tg.com, swing_matrix(tg), torso_rpy(tg),
                                  tg.torso_pitch, tg.arm_swing)
@@ -64,7 +68,7 @@ def core_timing(sim_s: float) -> None:
     print(f'  kinematics      : {stats(t_kin)}   (whole-body IK, CoM iteration)')
 
 
-def graph_timing(sim_s: float) -> None:
+def graph_timing(sim_s: float, composed: bool = False) -> None:
     import rclpy
     from rclpy.parameter import Parameter
     from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -85,7 +89,8 @@ def graph_timing(sim_s: float) -> None:
         out = open(tmp / f'{name}.log', 'w')
         procs.append(subprocess.Popen(args, env=env, stdout=out, stderr=subprocess.STDOUT))
 
-    for name in ('state_estimator', 'lipm_model', 'walking_engine', 'kinematics'):
+    for name in (('walking_controller',) if composed else
+                 ('state_estimator', 'lipm_model', 'walking_engine', 'kinematics')):
         start(name, 'use_sim_time:=true')
     rclpy.init(domain_id=domain)
     node = rclpy.create_node('bench_graph', parameter_overrides=[Parameter('use_sim_time',
@@ -103,7 +108,7 @@ def graph_timing(sim_s: float) -> None:
                              lambda m: cmd.setdefault(key(m.header.stamp), time.perf_counter()), qos)
     try:
         t_wait = time.monotonic()
-        while node.count_publishers('/joint_commands') < 1 and time.monotonic() - t_wait < 30:
+        while node.count_publishers('/joint_commands') < 1 and time.monotonic() - t_wait < 120:
             rclpy.spin_once(node, timeout_sec=0.1)
         start('sim_bridge', 'startup_wait_s:=3.0')
         cli = node.create_client(Trigger, '/walk/start')
@@ -118,9 +123,10 @@ def graph_timing(sim_s: float) -> None:
         wall = time.perf_counter() - w0
         sim = (max(js) - s0) * 1e-9
         lat = [cmd[k] - js[k] for k in js if k in cmd and cmd[k] >= js[k]]
-        print(f'graph in lockstep: {sim:.1f} sim s in {wall:.1f} wall s -> real-time factor '
-              f'{sim / wall:.2f}')
-        print(f'  sensor->command latency through 4 nodes: {stats(lat)}')
+        mode = 'one walking_controller process' if composed else 'four node processes'
+        print(f'graph in lockstep ({mode}): {sim:.1f} sim s in {wall:.1f} wall s -> real-time '
+              f'factor {sim / wall:.2f}')
+        print(f'  sensor->command latency through the 4 nodes: {stats(lat)}')
         print(f'  cycles answered: {len(lat)} of {len(js)} sensor cycles seen')
     finally:
         for p in procs:
@@ -138,11 +144,17 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--sim-s', type=float, default=20.0)
     ap.add_argument('--skip-graph', action='store_true')
+    ap.add_argument('--skip-core', action='store_true')
+    ap.add_argument('--composed', action='store_true',
+                    help='the four nodes in one walking_controller process')
     args = ap.parse_args()
-    print(f'machine: {os.cpu_count()} cores; python {sys.version.split()[0]}')
-    core_timing(args.sim_s)
+    print(f'machine: {os.cpu_count()} cores; python {sys.version.split()[0]}; load average '
+          f'{os.getloadavg()[0]:.1f}')
+    if not args.skip_core:
+        core_timing(args.sim_s)
     if not args.skip_graph:
-        graph_timing(args.sim_s)
+        graph_timing(args.sim_s, args.composed)
+    print(f'load average after: {os.getloadavg()[0]:.1f}')
 
 
 if __name__ == '__main__':

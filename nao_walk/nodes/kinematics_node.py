@@ -36,7 +36,7 @@ from nao_walk.kinematics.whole_body_ik import WholeBodyIkError
 
 
 class KinematicsNode(Node):
-    def __init__(self, **node_kwargs) -> None:
+    def __init__(self, local_chain: bool = False, **node_kwargs) -> None:
         super().__init__('kinematics', **node_kwargs)
         cfg = walk_config_parameters(self, ('kinematics',))
         self.core = WalkKinematics(iterations=cfg.ik_iterations, tolerance_m=cfg.ik_tolerance_m)
@@ -50,7 +50,8 @@ class KinematicsNode(Node):
         self.pub_stiff = self.create_publisher(JointTrajectory, rel(wt.JOINT_STIFFNESS),
                                                CONTROL_QOS)
         self.pub_err = self.create_publisher(Float64, rel(wt.IK_COM_ERROR), CONTROL_QOS)
-        self.create_subscription(JointState, rel(wt.TARGETS), self.on_targets, CONTROL_QOS)
+        if not local_chain:      # else the walking_controller process hands it over
+            self.create_subscription(JointState, rel(wt.TARGETS), self.on_targets, CONTROL_QOS)
 
     def on_targets(self, msg: JointState) -> None:
         stiffness = None

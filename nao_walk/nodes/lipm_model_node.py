@@ -30,7 +30,7 @@ from nao_walk.nodes.ros_io import CONTROL_QOS, spin_node, stamp_ns, walk_config_
 
 
 class LipmModelNode(Node):
-    def __init__(self, **node_kwargs) -> None:
+    def __init__(self, local_chain: bool = False, **node_kwargs) -> None:
         super().__init__('lipm_model', **node_kwargs)
         cfg = walk_config_parameters(self, ('lipm', 'lipm_model'))
         self.model = PendulumModel(cfg.lipm, cfg.model)
@@ -44,10 +44,11 @@ class LipmModelNode(Node):
         self._gait = RecordCodec(GaitCommandRecord)
         self.pub_lipm = self.create_publisher(JointState, wt.relative(wt.LIPM), CONTROL_QOS)
         # feedback first: a command and a CoM state ready in the same wait run in this order
-        self.create_subscription(JointState, wt.relative(wt.GAIT_COMMAND), self.on_command,
-                                 CONTROL_QOS)
-        self.create_subscription(Odometry, wt.relative(wt.COM_STATE), self.on_com_state,
-                                 CONTROL_QOS)
+        if not local_chain:      # else the walking_controller process hands them over
+            self.create_subscription(JointState, wt.relative(wt.GAIT_COMMAND), self.on_command,
+                                     CONTROL_QOS)
+            self.create_subscription(Odometry, wt.relative(wt.COM_STATE), self.on_com_state,
+                                     CONTROL_QOS)
         self.create_timer(0.01, self._watchdog)      # node clock: follows /clock on sim time
 
     def _reject(self, why: str) -> None:

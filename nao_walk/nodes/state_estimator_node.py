@@ -49,7 +49,7 @@ def _quat(rpy) -> Quaternion:
 
 
 class StateEstimatorNode(Node):
-    def __init__(self, **node_kwargs) -> None:
+    def __init__(self, local_chain: bool = False, **node_kwargs) -> None:
         super().__init__('state_estimator', **node_kwargs)
         cfg = walk_config_parameters(self, ('tilt_filter', 'com_filter', 'support', 'lipm'))
         self.estimator = StateEstimator(tilt_params=cfg.tilt, com_params=cfg.com_filter,
@@ -69,7 +69,9 @@ class StateEstimatorNode(Node):
         self.pub_torso = self.create_publisher(Imu, rel(wt.TORSO), CONTROL_QOS)
         self.pub_odom = self.create_publisher(Odometry, rel(wt.ODOM), CONTROL_QOS)
         # feedback first: feedback and sensors ready in the same wait run in this order
-        self.create_subscription(JointState, rel(wt.GAIT_COMMAND), self.on_feedback, CONTROL_QOS)
+        if not local_chain:      # else the walking_controller process hands it over
+            self.create_subscription(JointState, rel(wt.GAIT_COMMAND), self.on_feedback,
+                                     CONTROL_QOS)
         self.create_subscription(JointState, rel(wt.JOINT_STATES), self._on_joints, CONTROL_QOS)
         self.create_subscription(Imu, rel(wt.IMU), self._on_imu, CONTROL_QOS)
         self.create_subscription(JointState, rel(wt.FSR), self._on_fsr, CONTROL_QOS)

@@ -49,7 +49,7 @@ from nao_walk.nodes.ros_io import CONTROL_QOS, spin_node, stamp_s, walk_config_p
 
 
 class WalkingEngineNode(Node):
-    def __init__(self, **node_kwargs) -> None:
+    def __init__(self, local_chain: bool = False, **node_kwargs) -> None:
         super().__init__('walking_engine', **node_kwargs)
         cfg = walk_config_parameters(self, ('lipm', 'gait', 'swing', 'speed', 'fall'))
         self.fall = FallDetector(cfg.fall)
@@ -71,7 +71,8 @@ class WalkingEngineNode(Node):
         # imu before walk/lipm: the fall detector sees the sensor cycle the model output answers
         self.create_subscription(Imu, rel(wt.IMU), self._on_imu, CONTROL_QOS)
         self.create_subscription(Twist, rel(wt.CMD_VEL), self._on_cmd_vel, CONTROL_QOS)
-        self.create_subscription(JointState, rel(wt.LIPM), self.on_lipm, CONTROL_QOS)
+        if not local_chain:      # else the walking_controller process hands it over
+            self.create_subscription(JointState, rel(wt.LIPM), self.on_lipm, CONTROL_QOS)
         self.create_service(Trigger, rel(wt.WALK_START), self._on_start)
         self.create_service(Trigger, rel(wt.WALK_STOP), self._on_stop)
         self.create_service(Trigger, rel(wt.WALK_RESET), self._on_reset)

@@ -1,0 +1,99 @@
+"""``walking_controller``: the four controller nodes composed in one process.
+
+``state_estimator``, ``lipm_model``, ``walking_engine`` and ``kinematics`` stay separate nodes
+(own names, parameters, topics and services, the same classes as their own executables), but
+share one process and one executor, and the chain of one cycle is handed over in process:
+
+    sensors (DDS) → state_estimator → lipm_model → walking_engine → kinematics → joint_commands
+
+Every chain message is still published (the logger, bag viewers and other processes see the
+same topics), but the next node of the chain gets it by a direct call right after the publish
+instead of a DDS delivery and an executor wake-up: one cycle costs two process hops (bridge →
+controller → bridge) instead of five, and the order of the feedback (the engine's
+walk/gait_command before its walk/targets) holds by construction. Per cycle, in order: the
+estimator's walk/com_state runs the model, the model's walk/lipm runs the engine, the engine's
+walk/gait_command updates model and estimator for the next cycle, its walk/targets run the
+kinematics.
+
+Run it instead of the four node executables (``--ros-args`` apply to all four nodes, e.g.
+``-r __ns:=/nao1 -p use_sim_time:=true``).
+"""
+from __future__ import annotations
+
+from typing import Any, Callable
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation
+
+from nao_walk.nodes.kinematics_node import KinematicsNode
+from nao_walk.nodes.lipm_model_node import LipmModelNode
+from nao_walk.nodes.state_estimator_node import StateEstimatorNode
+from nao_walk.nodes.walking_engine_node import WalkingEngineNode
+
+
+class HandOver:
+    """A publisher that, after publishing, calls the in-process subscribers of its topic."""
+
+    def __init__(self, publisher: Any, *handlers: Callable[[Any], None]) -> None:
+        self._publisher = publisher
+        self._handlers = handlers
+
+    def publish(self, msg: Any) -> None:
+        self._publisher.publish(msg)
+        for handler in self._handlers:
+            handler(msg)
+
+    def __getattr__(self, name: str) -> Any:       # topic_name, get_subscription_count, ...
+        return getattr(self._publisher, name)
+
+
+class WalkingController:
+    """The composed nodes (see the module docstring)."""
+
+    def __init__(self) -> None:
+        self.estimator = StateEstimatorNode(local_chain=True)
+        self.model = LipmModelNode(local_chain=True)
+        self.engine = WalkingEngineNode(local_chain=True)
+        self.kinematics = KinematicsNode(local_chain=True)
+        self.estimator.pub_com = HandOver(self.estimator.pub_com, self.model.on_com_state)
+        self.model.pub_lipm = HandOver(self.model.pub_lipm, self.engine.on_lipm)
+        self.engine.pub_command = HandOver(self.engine.pub_command, self.model.on_command,
+                                           self.estimator.on_feedback)
+        self.engine.pub_targets = HandOver(self.engine.pub_targets, self.kinematics.on_targets)
+
+    @property
+    def nodes(self) -> tuple:
+        return (self.estimator, self.model, self.engine, self.kinematics)
+
+    def destroy(self) -> None:
+        for node in self.nodes:
+            node.destroy_node()
+
+
+def main(args=None) -> int:
+    rclpy.init(args=args)
+    controller = None
+    executor = SingleThreadedExecutor()
+    try:
+        controller = WalkingController()
+        for node in controller.nodes:
+            executor.add_node(node)
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except rclpy_implementation.RCLError:
+        # SIGINT/SIGTERM can shut the context down while the executor builds its wait set
+        if rclpy.ok():
+            raise
+    finally:
+        executor.shutdown()
+        if controller is not None:
+            controller.destroy()
+        if rclpy.ok():
+            rclpy.shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

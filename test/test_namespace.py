@@ -1,0 +1,102 @@
+"""The four controller nodes run in a namespace (``--ros-args -r __ns:=/nao1``): every topic and
+service moves below /nao1, the chain answers a simulated NAO's sensor cycles there, and nothing
+is published in the root namespace (real processes, a lockstep loop in the test process)."""
+from __future__ import annotations
+
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+
+import rclpy
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Imu, JointState
+from std_srvs.srv import Trigger
+from trajectory_msgs.msg import JointTrajectory
+
+from nao_sim_bridge.ros_convert import SensorMessages, ns_to_stamp
+from nao_sim_bridge.sim_robot import SimRobot
+from nao_walk.interfaces import topics as wt
+
+NS = '/nao1'
+NODES = ('state_estimator', 'lipm_model', 'walking_engine', 'kinematics')
+QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
+
+
+def test_controller_nodes_run_in_a_namespace(tmp_path):
+    domain = random.randint(120, 220)
+    env = {k: v for k, v in os.environ.items() if k != '_ROS_WHEELS_BOOTSTRAP_COMPLETE'}
+    env.update(ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+               ROS_LOG_DIR=str(tmp_path / 'log'))
+    bindir = os.path.dirname(sys.executable)
+    procs = [subprocess.Popen([os.path.join(bindir, n), '--ros-args', '-r', f'__ns:={NS}',
+                               '-p', 'use_sim_time:=true'], env=env,
+                              stdout=open(tmp_path / f'{n}.log', 'w'), stderr=subprocess.STDOUT)
+             for n in NODES]
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=domain)
+    node = rclpy.create_node('namespace_test', context=ctx,
+                             parameter_overrides=[Parameter('use_sim_time', value=True)])
+    ex = rclpy.executors.SingleThreadedExecutor(context=ctx)
+    ex.add_node(node)
+    answers: dict[int, list[float]] = {}
+    node.create_subscription(JointTrajectory, NS + wt.JOINT_COMMANDS, lambda m: answers.setdefault(
+        m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec, list(m.points[0].positions)),
+        QOS)
+    pub = {'clock': node.create_publisher(Clock, '/clock', QOS),
+           'js': node.create_publisher(JointState, NS + wt.JOINT_STATES, QOS),
+           'imu': node.create_publisher(Imu, NS + wt.IMU, QOS),
+           'fsr': node.create_publisher(JointState, NS + wt.FSR, QOS)}
+    start = node.create_client(Trigger, NS + wt.WALK_START)
+
+    def spin_until(cond, timeout_s):
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline and not cond():
+            ex.spin_once(timeout_sec=0.01)
+        return cond()
+
+    try:
+        expected = {NS + t: (n_pub, n_sub) for t, n_pub, n_sub in (
+            (wt.COM_STATE, 1, 1), (wt.LIPM, 1, 1), (wt.GAIT_COMMAND, 1, 2), (wt.TARGETS, 1, 1),
+            (wt.JOINT_COMMANDS, 1, 1), (wt.JOINT_STATES, 1, 1), (wt.FSR, 1, 1), (wt.IMU, 1, 2))}
+        assert spin_until(lambda: all(node.count_publishers(t) >= p and node.count_subscribers(t) >= s
+                                      for t, (p, s) in expected.items())
+                          and start.service_is_ready(), 120.0), 'nodes not up below /nao1'
+        names = {n for n, _ in node.get_topic_names_and_types()}
+        for topic in (wt.LIPM, wt.GAIT_COMMAND, wt.TARGETS, wt.COM_STATE, wt.JOINT_COMMANDS):
+            assert topic not in names, f'{topic} in the root namespace'
+        assert {'/nao1/walk/start', '/nao1/walk/stop', '/nao1/walk/reset'} <= {
+            n for n, _ in node.get_service_names_and_types()}
+        # a few lockstep cycles of a simulated NAO: every sensor cycle gets its command
+        robot = SimRobot()
+        msgs = SensorMessages(robot.joint_names, robot.fsr_names, 2, 0.0, 0.0)
+        stamps = []
+        for _ in range(30):
+            ns = round(robot.sensors.stamp_s * 1e9)
+            stamp = ns_to_stamp(ns)
+            pub['clock'].publish(Clock(clock=stamp))
+            msgs.fill(robot.sensors, stamp)
+            pub['js'].publish(msgs.joint_state)
+            pub['imu'].publish(msgs.imu)
+            pub['fsr'].publish(msgs.fsr)
+            assert spin_until(lambda: ns in answers, 30.0), f'no /nao1/joint_commands for {ns}'
+            robot.step(answers[ns])
+            stamps.append(ns)
+        assert all(len(answers[s]) == len(robot.joint_names) for s in stamps)
+        fut = start.call_async(Trigger.Request())
+        assert spin_until(fut.done, 10.0) and fut.result().success
+    finally:
+        for p in procs:
+            p.send_signal(signal.SIGINT)
+        for p in procs:
+            try:
+                p.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                p.kill()
+        ex.shutdown()
+        node.destroy_node()
+        rclpy.shutdown(context=ctx)
