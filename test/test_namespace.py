@@ -1,6 +1,7 @@
 """The four controller nodes run in a namespace (``--ros-args -r __ns:=/nao1``): every topic and
 service moves below /nao1, the chain answers a simulated NAO's sensor cycles there, and nothing
-is published in the root namespace (real processes, a lockstep loop in the test process)."""
+is published in the root namespace (real processes -- four node executables or the composed
+``walking_controller`` -- and a lockstep loop in the test process)."""
 from __future__ import annotations
 
 import os
@@ -10,6 +11,7 @@ import subprocess
 import sys
 import time
 
+import pytest
 import rclpy
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -24,10 +26,17 @@ from nao_walk.interfaces import topics as wt
 
 NS = '/nao1'
 NODES = ('state_estimator', 'lipm_model', 'walking_engine', 'kinematics')
+# (publishers, DDS subscribers) below /nao1; composed, the chain topics are handed over in process
+SEPARATE = {wt.COM_STATE: (1, 1), wt.LIPM: (1, 1), wt.GAIT_COMMAND: (1, 2), wt.TARGETS: (1, 1),
+            wt.JOINT_COMMANDS: (1, 1), wt.JOINT_STATES: (1, 1), wt.FSR: (1, 1), wt.IMU: (1, 2)}
+COMPOSED = {**{t: (1, 0) for t in (wt.COM_STATE, wt.LIPM, wt.GAIT_COMMAND, wt.TARGETS)},
+            wt.JOINT_COMMANDS: (1, 1), wt.JOINT_STATES: (1, 1), wt.FSR: (1, 1), wt.IMU: (1, 2)}
 QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
 
 
-def test_controller_nodes_run_in_a_namespace(tmp_path):
+@pytest.mark.parametrize('executables', [NODES, ('walking_controller',)],
+                         ids=['four_processes', 'walking_controller'])
+def test_controller_nodes_run_in_a_namespace(tmp_path, executables):
     domain = random.randint(120, 220)
     env = {k: v for k, v in os.environ.items() if k != '_ROS_WHEELS_BOOTSTRAP_COMPLETE'}
     env.update(ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
@@ -36,7 +45,7 @@ def test_controller_nodes_run_in_a_namespace(tmp_path):
     procs = [subprocess.Popen([os.path.join(bindir, n), '--ros-args', '-r', f'__ns:={NS}',
                                '-p', 'use_sim_time:=true'], env=env,
                               stdout=open(tmp_path / f'{n}.log', 'w'), stderr=subprocess.STDOUT)
-             for n in NODES]
+             for n in executables]
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=domain)
     node = rclpy.create_node('namespace_test', context=ctx,
@@ -60,12 +69,13 @@ def test_controller_nodes_run_in_a_namespace(tmp_path):
         return cond()
 
     try:
-        expected = {NS + t: (n_pub, n_sub) for t, n_pub, n_sub in (
-            (wt.COM_STATE, 1, 1), (wt.LIPM, 1, 1), (wt.GAIT_COMMAND, 1, 2), (wt.TARGETS, 1, 1),
-            (wt.JOINT_COMMANDS, 1, 1), (wt.JOINT_STATES, 1, 1), (wt.FSR, 1, 1), (wt.IMU, 1, 2))}
+        counts = SEPARATE if executables == NODES else COMPOSED
+        expected = {NS + t: c for t, c in counts.items()}
         assert spin_until(lambda: all(node.count_publishers(t) >= p and node.count_subscribers(t) >= s
                                       for t, (p, s) in expected.items())
                           and start.service_is_ready(), 120.0), 'nodes not up below /nao1'
+        assert {f'{NS}/{n}' for n in NODES} <= {
+            f'{ns_}/{n}'.replace('//', '/') for n, ns_ in node.get_node_names_and_namespaces()}
         names = {n for n, _ in node.get_topic_names_and_types()}
         for topic in (wt.LIPM, wt.GAIT_COMMAND, wt.TARGETS, wt.COM_STATE, wt.JOINT_COMMANDS):
             assert topic not in names, f'{topic} in the root namespace'

@@ -12,6 +12,10 @@ from dataclasses import dataclass
 class QosValues:
     depth: int
     reliable: bool
+    transient_local: bool = False
 
 
 CONTROL = QosValues(depth=10, reliable=True)
+# Requests scheduled in sim time (cmd_vel_stamped): sent ahead, every one must arrive, and a
+# subscriber that matches late still gets those already sent.
+SCHEDULE = QosValues(depth=1000, reliable=True, transient_local=True)

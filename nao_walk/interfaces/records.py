@@ -25,7 +25,7 @@ from typing import Any, ClassVar, Generic, Sequence, TypeVar
 from sensor_msgs.msg import JointState
 
 from nao_walk.interfaces import topics
-from nao_walk.interfaces.stamps import ns_to_time, time_to_ns
+from nao_walk.interfaces.stamps import ns_to_stamp, stamp_to_ns
 
 R = TypeVar('R', bound='Record')
 
@@ -109,7 +109,7 @@ class RecordCodec(Generic[R]):
 
     def to_msg(self, record: R, stamp_ns: int, frame_id: str = '') -> JointState:
         msg = self._msg
-        msg.header.stamp = ns_to_time(stamp_ns)
+        msg.header.stamp = ns_to_stamp(stamp_ns)
         msg.header.frame_id = frame_id
         msg.position = array.array('d', record.values())
         return msg
@@ -128,7 +128,7 @@ class RecordCodec(Generic[R]):
             if missing:
                 raise RecordError(f'{self.cls.__name__}: missing fields {missing}')
             ordered = [values[index[n]] for n in self.names]
-        return self.cls.from_values(ordered), time_to_ns(msg.header.stamp), msg.header.frame_id
+        return self.cls.from_values(ordered), stamp_to_ns(msg.header.stamp), msg.header.frame_id
 
 
 # --------------------------------------------------------------------------- the records

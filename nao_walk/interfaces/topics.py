@@ -10,6 +10,8 @@ The per-cycle records of /walk/lipm, /walk/gait_command and /walk/targets are de
 """
 from __future__ import annotations
 
+from nao_walk.description.names import SOLE_FRAME
+
 # sensors and actuators (sim_bridge / a real DCM bridge)
 JOINT_STATES = '/joint_states'
 IMU = '/imu'
@@ -33,11 +35,15 @@ TARGETS = '/walk/targets'
 TORSO_TILT = '/walk/torso_tilt'
 GAIT_STATE = '/walk/gait_state'
 IK_COM_ERROR = '/walk/ik_com_error'
+IK_REACHABLE = '/walk/ik_reachable'
 CMD_VEL = '/cmd_vel'
+CMD_VEL_STAMPED = '/cmd_vel_stamped'
 # services (std_srvs/Trigger) of walking_engine
 WALK_START = '/walk/start'
 WALK_STOP = '/walk/stop'
 WALK_RESET = '/walk/reset'
+# service (std_srvs/Trigger) of sim_bridge with start_on_request: release cycle 0
+SIM_START = '/sim/start'
 
 TOPIC_TYPES: dict[str, str] = {
     JOINT_STATES: 'sensor_msgs/msg/JointState',
@@ -60,7 +66,9 @@ TOPIC_TYPES: dict[str, str] = {
     TORSO_TILT: 'std_msgs/msg/Float64',
     GAIT_STATE: 'std_msgs/msg/String',
     IK_COM_ERROR: 'std_msgs/msg/Float64',
+    IK_REACHABLE: 'std_msgs/msg/Bool',
     CMD_VEL: 'geometry_msgs/msg/Twist',
+    CMD_VEL_STAMPED: 'geometry_msgs/msg/TwistStamped',
 }
 
 # /walk/support_foot and the records' support fields
@@ -69,7 +77,7 @@ SUPPORT_RIGHT = -1
 SUPPORT_BOTH = 0
 SUPPORT_NONE = 2
 # header.frame_id of support-frame data, by support code
-SOLE_FRAMES: dict[int, str] = {SUPPORT_LEFT: 'l_sole', SUPPORT_RIGHT: 'r_sole'}
+SOLE_FRAMES: dict[int, str] = {SUPPORT_LEFT: SOLE_FRAME['left'], SUPPORT_RIGHT: SOLE_FRAME['right']}
 
 
 def relative(name: str) -> str:

@@ -11,7 +11,14 @@ publishes:
   ``header.frame_id`` '' (= DCM ClearAfter);
 - /joint_stiffness (JointTrajectory, positions = stiffness 0..1) when the requested stiffness
   changes;
-- /walk/ik_com_error (std_msgs/Float64): remaining CoM error of the iteration [m].
+- /walk/ik_com_error (std_msgs/Float64): achieved CoM error of the IK [m] (CoM of the solved
+  angles in the support-sole frame where FK puts it, minus the target; not the iteration's
+  residual, which is ≈ 0 even when the legs cannot reach);
+- /walk/ik_reachable (std_msgs/Bool): both legs met their sole targets (False = the nearest
+  posture within a bounded search was commanded); one per /walk/targets, after ik_com_error.
+
+An unreachable episode (consecutive unreachable cycles) is logged once as a warning when it
+starts and once (info) when it ends, with its worst CoM error.
 
 Malformed targets or an IK failure never crash the node: the previous command is repeated with
 the new stamp (the bridge keeps holding the posture) and the reason is logged.
@@ -22,16 +29,17 @@ import array
 
 from builtin_interfaces.msg import Duration
 from rclpy.node import Node
-from std_msgs.msg import Float64
+from std_msgs.msg import Bool, Float64
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from nao_walk.description.robot_model import JOINT_NAMES
+from nao_walk.interfaces.stamps import stamp_to_s
 from nao_walk.nodes.ros_io import CONTROL_QOS, spin_node, walk_config_parameters
 from nao_walk.interfaces import topics as wt
 from nao_walk.interfaces.records import RecordCodec, RecordError, TargetsRecord
 from nao_walk.nodes.record_convert import ik_inputs
-from nao_walk.kinematics.walk_kinematics import WalkKinematics
+from nao_walk.kinematics.walk_kinematics import UnreachableEpisodes, WalkKinematics
 from nao_walk.kinematics.whole_body_ik import WholeBodyIkError
 
 
@@ -50,6 +58,8 @@ class KinematicsNode(Node):
         self.pub_stiff = self.create_publisher(JointTrajectory, rel(wt.JOINT_STIFFNESS),
                                                CONTROL_QOS)
         self.pub_err = self.create_publisher(Float64, rel(wt.IK_COM_ERROR), CONTROL_QOS)
+        self.pub_reachable = self.create_publisher(Bool, rel(wt.IK_REACHABLE), CONTROL_QOS)
+        self.episodes = UnreachableEpisodes()
         if not local_chain:      # else the walking_controller process hands it over
             self.create_subscription(JointState, rel(wt.TARGETS), self.on_targets, CONTROL_QOS)
 
@@ -72,7 +82,13 @@ class KinematicsNode(Node):
                        [stiffness] * len(JOINT_NAMES))
         self._send(self._cmd_msg, self.pub_cmd, msg.header.stamp, self.q_last)
         if stiffness is not None:
-            self.pub_err.publish(Float64(data=float(self.core.last.com_error_m)))
+            result = self.core.last
+            self.pub_err.publish(Float64(data=float(result.com_error_m)))
+            self.pub_reachable.publish(Bool(data=bool(result.reachable)))
+            line = self.episodes.update(result.reachable, result.com_error_m,
+                                        stamp_to_s(msg.header.stamp))
+            if line is not None:
+                (self.get_logger().info if result.reachable else self.get_logger().warning)(line)
 
     @staticmethod
     def _trajectory() -> JointTrajectory:

@@ -26,7 +26,9 @@ from nao_walk.interfaces import topics as wt
 from nao_walk.interfaces.records import GaitCommandRecord, LipmRecord, RecordCodec, RecordError
 from nao_walk.lipm import ComState, GaitCommand, PendulumModel, PendulumOutput, Side
 from nao_walk.nodes.record_convert import FRAME_SIDE, gait_command, lipm_record, sole_frame
-from nao_walk.nodes.ros_io import CONTROL_QOS, spin_node, stamp_ns, walk_config_parameters
+from nao_walk.description.names import DCM_CYCLE_S
+from nao_walk.interfaces.stamps import stamp_to_ns
+from nao_walk.nodes.ros_io import CONTROL_QOS, spin_node, walk_config_parameters
 
 
 class LipmModelNode(Node):
@@ -49,7 +51,7 @@ class LipmModelNode(Node):
                                      CONTROL_QOS)
             self.create_subscription(Odometry, wt.relative(wt.COM_STATE), self.on_com_state,
                                      CONTROL_QOS)
-        self.create_timer(0.01, self._watchdog)      # node clock: follows /clock on sim time
+        self.create_timer(DCM_CYCLE_S, self._watchdog)   # node clock: follows /clock on sim time
 
     def _reject(self, why: str) -> None:
         self.rejected += 1
@@ -71,7 +73,7 @@ class LipmModelNode(Node):
         if side is None or not com.is_plausible():
             self._reject(f'walk/com_state (frame {msg.header.frame_id!r} or values)')
             return
-        ns = stamp_ns(msg.header.stamp)
+        ns = stamp_to_ns(msg.header.stamp)
         previous, self._last_com_ns = self._last_com_ns, ns
         if previous is not None and self._command_ns is not None and self._command_ns < previous:
             self.stale_commands += 1

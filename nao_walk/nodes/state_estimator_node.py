@@ -36,12 +36,14 @@ from nao_walk.description import transforms as tf
 from nao_walk.interfaces.records import GaitCommandRecord, RecordCodec, RecordError
 from nao_walk.nodes.record_convert import EstimatorHint, estimator_hint, sole_frame
 from nao_walk.lipm.phase import Side
-from nao_walk.estimation.odometry import FootstepOdometry, yaw_to_quaternion
+from nao_walk.description.transforms import quaternion_wxyz_of_yaw
+from nao_walk.estimation.odometry import FootstepOdometry
 from nao_walk.description.robot_model import JOINT_NAMES
-from nao_walk.nodes.ros_io import (CONTROL_QOS, spin_node, stamp_ns, stamp_s,
-                              walk_config_parameters)
+from nao_walk.interfaces.stamps import stamp_to_ns, stamp_to_s
+from nao_walk.nodes.ros_io import CONTROL_QOS, spin_node, walk_config_parameters
 from nao_walk.estimation.state_estimation import StateEstimator
-from nao_walk.estimation.support_foot import FSR_NAMES, Contact
+from nao_walk.description.names import FSR_NAMES
+from nao_walk.estimation.support_foot import Contact
 
 def _quat(rpy) -> Quaternion:
     w, x, y, z = tf.quaternion_wxyz(tf.rpy_matrix(rpy))
@@ -78,7 +80,7 @@ class StateEstimatorNode(Node):
 
     # ------------------------------------------------------------------ inputs
     def _collect(self, stamp, key: str, value) -> None:
-        ns = stamp_ns(stamp)
+        ns = stamp_to_ns(stamp)
         entry = self._pending.setdefault(ns, {})
         entry[key] = value
         if len(entry) == 3:
@@ -132,8 +134,8 @@ class StateEstimatorNode(Node):
     # ------------------------------------------------------------------ output
     def _process(self, stamp, entry) -> None:
         gyro, accel = entry['imu']
-        t = stamp_s(stamp)
-        ns = stamp_ns(stamp)
+        t = stamp_to_s(stamp)
+        ns = stamp_to_ns(stamp)
         previous, self._last_ns = self._last_ns, ns
         if previous is not None and (self._hint_ns is None or self._hint_ns < previous):
             self.stale_feedback += 1
@@ -171,7 +173,7 @@ class StateEstimatorNode(Node):
         odom.header.frame_id = 'odom'
         odom.child_frame_id = 'base_footprint'
         odom.pose.pose.position.x, odom.pose.pose.position.y = x, y
-        qx, qy, qz, qw = yaw_to_quaternion(yaw)
+        qw, qx, qy, qz = quaternion_wxyz_of_yaw(yaw)
         odom.pose.pose.orientation = Quaternion(w=qw, x=qx, y=qy, z=qz)
         odom.twist.twist.linear.x, odom.twist.twist.linear.y = est.com.vx, est.com.vy
         self.pub_odom.publish(odom)

@@ -18,7 +18,10 @@ node's namespace applies).
 
 Commands: cmd_vel (geometry_msgs/Twist: linear.x, linear.y [m/s], angular.z [rad/s]);
 non-finite values are ignored with a warning, large ones clamped to the gait limits; they take
-effect in the engine's next cycle and reach the model one cycle later through the gait
+effect in the engine's next cycle. cmd_vel_stamped (geometry_msgs/TwistStamped) carries
+requests scheduled in sim time (:mod:`nao_walk.gait.command_schedule`: velocity, start, stop),
+applied before the engine computes the cycle whose stamp reaches theirs -- the same cycle in
+every run, which is what makes scenario runs reproducible. Either way commands take effect and reach the model one cycle later through the gait
 command. If the model's output is open loop (no CoM state) for ``sensor_timeout_s`` the engine
 stops walking; if no walk/lipm arrives at all for ``sensor_timeout_s`` (node clock, 100 Hz
 check) it stands at once with both feet down.
@@ -31,21 +34,25 @@ from __future__ import annotations
 
 import math
 
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import Twist, TwistStamped
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64, String
 from std_srvs.srv import Trigger
 
+from nao_walk.description.names import DCM_CYCLE_S
 from nao_walk.estimation.fall_detector import FallDetector
+from nao_walk.gait.command_schedule import (CommandSchedule, CommandScheduleError, GaitRequest,
+                                            request_kind)
 from nao_walk.gait.engine import WalkingEngine, WalkTargets
 from nao_walk.interfaces import topics as wt
+from nao_walk.interfaces.stamps import stamp_to_ns, stamp_to_s
 from nao_walk.interfaces.records import (GaitCommandRecord, LipmRecord, RecordCodec, RecordError,
                                          TargetsRecord)
-from nao_walk.lipm import PendulumOutput, Side
+from nao_walk.lipm import Side
 from nao_walk.nodes.record_convert import (gait_command_record, pendulum_output, sole_frame,
                                            targets_record)
-from nao_walk.nodes.ros_io import CONTROL_QOS, spin_node, stamp_s, walk_config_parameters
+from nao_walk.nodes.ros_io import CONTROL_QOS, SCHEDULE_QOS, spin_node, walk_config_parameters
 
 
 class WalkingEngineNode(Node):
@@ -71,12 +78,15 @@ class WalkingEngineNode(Node):
         # imu before walk/lipm: the fall detector sees the sensor cycle the model output answers
         self.create_subscription(Imu, rel(wt.IMU), self._on_imu, CONTROL_QOS)
         self.create_subscription(Twist, rel(wt.CMD_VEL), self._on_cmd_vel, CONTROL_QOS)
+        self.schedule = CommandSchedule()
+        self.create_subscription(TwistStamped, rel(wt.CMD_VEL_STAMPED), self._on_cmd_vel_stamped,
+                                 SCHEDULE_QOS)
         if not local_chain:      # else the walking_controller process hands it over
             self.create_subscription(JointState, rel(wt.LIPM), self.on_lipm, CONTROL_QOS)
         self.create_service(Trigger, rel(wt.WALK_START), self._on_start)
         self.create_service(Trigger, rel(wt.WALK_STOP), self._on_stop)
         self.create_service(Trigger, rel(wt.WALK_RESET), self._on_reset)
-        self.create_timer(0.01, self._watchdog)      # node clock: follows /clock on sim time
+        self.create_timer(DCM_CYCLE_S, self._watchdog)   # node clock: follows /clock on sim time
 
     def _on_start(self, request, response):
         self.engine.request_start()
@@ -95,7 +105,29 @@ class WalkingEngineNode(Node):
         return response
 
     def _on_cmd_vel(self, msg: Twist) -> None:
-        vals = (msg.linear.x, msg.linear.y, msg.angular.z)
+        self._command(msg.linear.x, msg.linear.y, msg.angular.z)
+
+    def _on_cmd_vel_stamped(self, msg: TwistStamped) -> None:
+        t = msg.twist
+        try:
+            self.schedule.add(GaitRequest(stamp_to_ns(msg.header.stamp),
+                                          request_kind(msg.header.frame_id),
+                                          t.linear.x, t.linear.y, t.angular.z))
+        except CommandScheduleError as exc:
+            self.get_logger().warning(f'cmd_vel_stamped ignored: {exc}', throttle_duration_sec=1.0)
+
+    def _apply_due_requests(self, cycle_ns: int) -> None:
+        for req in self.schedule.due(cycle_ns):
+            if req.kind == 'start':
+                self.engine.request_start()
+            elif req.kind == 'stop':
+                self.engine.set_command(0.0, 0.0, 0.0)
+                self.engine.request_stop('scheduled stop')
+            else:
+                self._command(req.vx_mps, req.vy_mps, req.wz_radps)
+
+    def _command(self, vx: float, vy: float, wz: float) -> None:
+        vals = (vx, vy, wz)
         if not all(math.isfinite(v) for v in vals):
             self.get_logger().warning(f'/cmd_vel ignored: non-finite {vals}')
             return
@@ -106,7 +138,7 @@ class WalkingEngineNode(Node):
         self._last_clamped = vals if res.clamped else None
 
     def _on_imu(self, msg: Imu) -> None:
-        t = stamp_s(msg.header.stamp)
+        t = stamp_to_s(msg.header.stamp)
         dt = 0.0 if self._imu_t is None else max(t - self._imu_t, 0.0)
         self._imu_t = t
         a = msg.linear_acceleration
@@ -124,6 +156,7 @@ class WalkingEngineNode(Node):
             return
         self._last_state_t = out.t
         self._model_side = out.side
+        self._apply_due_requests(ns)
         self._publish(ns, self.engine.update(out.t, out, fallen=self.fall.fallen))
 
     def _watchdog(self) -> None:
