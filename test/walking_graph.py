@@ -154,22 +154,26 @@ class WalkingGraph:
         return self.procs[name].poll() is None
 
     def bring_up(self, discovery_timeout_s: float = 90.0, *bridge_params: str,
-                 before_bridge=None) -> None:
-        """Start the four controller nodes, wait until the test node sees their endpoints (a
-        loaded 2-core machine needs ~40 s to start them), call ``before_bridge()``, then start
-        the bridge (it waits for the controller itself) and wait for the first /walk/lipm."""
-        for name in CONTROLLERS:
+                 before_bridge=None, composed: bool = False) -> None:
+        """Start the four controller nodes (``composed``: as one walking_controller process),
+        wait until the test node sees their endpoints (a loaded 2-core machine needs ~40 s to
+        start them), call ``before_bridge()``, then start the bridge (it waits for the
+        controller itself) and wait for the first /walk/lipm."""
+        for name in ('walking_controller',) if composed else CONTROLLERS:
             self.start(name, 'use_sim_time:=true')
         n = self.node
+
+        def chain_subscribed() -> bool:     # composed, the chain is handed over in process
+            return composed or (
+                n.count_subscribers('/walk/gait_command') > 1 and n.count_subscribers('/walk/lipm') > 1
+                and n.count_subscribers('/walk/targets') > 0 and n.count_subscribers('/walk/com_state') > 0)
+
         ready = self.spin_until(lambda: (
             n.count_publishers('/joint_commands') > 0 and n.count_publishers('/walk/targets') > 0
             and n.count_publishers('/walk/com_state') > 0 and n.count_publishers('/walk/lipm') > 0
-            and n.count_publishers('/walk/gait_command') > 0
-            and n.count_subscribers('/walk/gait_command') > 1
-            and n.count_subscribers('/walk/lipm') > 1
+            and n.count_publishers('/walk/gait_command') > 0 and chain_subscribed()
             and n.count_subscribers('/joint_states') > 0 and n.count_subscribers('/imu') > 0
-            and n.count_subscribers('/fsr') > 0 and n.count_subscribers('/walk/targets') > 0
-            and n.count_subscribers('/walk/com_state') > 0
+            and n.count_subscribers('/fsr') > 0
             and all(c.service_is_ready() for name, c in self.srv.items()
                     if name.startswith('/walk/'))), discovery_timeout_s)
         if not ready:
