@@ -21,6 +21,8 @@ from nao_walk.interfaces.records import RecordCodec, TargetsRecord
 from nao_walk.nodes.record_convert import gait_state
 from walking_graph import QOS, WalkingGraph, ns
 
+pytestmark = pytest.mark.graph
+
 WALK_S = 4.0
 
 

@@ -20,9 +20,12 @@ from sensor_msgs.msg import Imu, JointState
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
-from nao_sim_bridge.ros_convert import SensorMessages, ns_to_stamp
+from nao_sim_bridge.ros_convert import SensorMessages
 from nao_sim_bridge.sim_robot import SimRobot
 from nao_walk.interfaces import topics as wt
+from nao_walk.interfaces.stamps import ns_to_stamp
+
+pytestmark = pytest.mark.graph
 
 NS = '/nao1'
 NODES = ('state_estimator', 'lipm_model', 'walking_engine', 'kinematics')
@@ -76,11 +79,17 @@ def test_controller_nodes_run_in_a_namespace(tmp_path, executables):
                           and start.service_is_ready(), 120.0), 'nodes not up below /nao1'
         assert {f'{NS}/{n}' for n in NODES} <= {
             f'{ns_}/{n}'.replace('//', '/') for n, ns_ in node.get_node_names_and_namespaces()}
-        names = {n for n, _ in node.get_topic_names_and_types()}
-        for topic in (wt.LIPM, wt.GAIT_COMMAND, wt.TARGETS, wt.COM_STATE, wt.JOINT_COMMANDS):
-            assert topic not in names, f'{topic} in the root namespace'
+        # every topic and service of our nodes is below /nao1 (another test's graph may share
+        # the domain: look at our nodes only); /rosout and /parameter_events are global
+        for name in NODES:
+            pubs = {t for t, _ in node.get_publisher_names_and_types_by_node(name, NS)}
+            subs = {t for t, _ in node.get_subscriber_names_and_types_by_node(name, NS)}
+            srvs = {t for t, _ in node.get_service_names_and_types_by_node(name, NS)}
+            outside = {t for t in pubs | subs | srvs if not t.startswith(NS + '/')} - {
+                '/rosout', '/parameter_events', '/clock'}
+            assert pubs and not outside, (name, sorted(outside))
         assert {'/nao1/walk/start', '/nao1/walk/stop', '/nao1/walk/reset'} <= {
-            n for n, _ in node.get_service_names_and_types()}
+            t for t, _ in node.get_service_names_and_types_by_node('walking_engine', NS)}
         # a few lockstep cycles of a simulated NAO: every sensor cycle gets its command
         robot = SimRobot()
         msgs = SensorMessages(robot.joint_names, robot.fsr_names, 2, 0.0, 0.0)
@@ -88,12 +97,15 @@ def test_controller_nodes_run_in_a_namespace(tmp_path, executables):
         for _ in range(30):
             ns = round(robot.sensors.stamp_s * 1e9)
             stamp = ns_to_stamp(ns)
-            pub['clock'].publish(Clock(clock=stamp))
             msgs.fill(robot.sensors, stamp)
-            pub['js'].publish(msgs.joint_state)
-            pub['imu'].publish(msgs.imu)
-            pub['fsr'].publish(msgs.fsr)
-            assert spin_until(lambda: ns in answers, 30.0), f'no /nao1/joint_commands for {ns}'
+            for _attempt in range(10):   # the first messages may go out before every reader matched
+                pub['clock'].publish(Clock(clock=stamp))
+                pub['js'].publish(msgs.joint_state)
+                pub['imu'].publish(msgs.imu)
+                pub['fsr'].publish(msgs.fsr)
+                if spin_until(lambda: ns in answers, 3.0):
+                    break
+            assert ns in answers, f'no /nao1/joint_commands for {ns}'
             robot.step(answers[ns])
             stamps.append(ns)
         assert all(len(answers[s]) == len(robot.joint_names) for s in stamps)
