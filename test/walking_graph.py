@@ -215,10 +215,11 @@ class WalkingGraph:
 
     def spin_sim(self, duration_s: float, timeout_s: float | None = None) -> bool:
         """Spin until the sim clock advanced ``duration_s``; False on wall timeout (default
-        20 s + 3 x duration)."""
+        60 s + 20 x duration: the lockstep graph runs down to 0.1x real time on a loaded
+        2-core machine)."""
         end = self.now_ns() + int(duration_s * 1e9)
         return self.spin_until(lambda: self.now_ns() >= end,
-                               timeout_s if timeout_s is not None else 20.0 + 3.0 * duration_s)
+                               timeout_s if timeout_s is not None else 60.0 + 20.0 * duration_s)
 
     def call(self, service: str, timeout_s: float = 10.0) -> Trigger.Response | None:
         fut = self.srv[service].call_async(Trigger.Request())
