@@ -1,5 +1,11 @@
 """``lipm_model``: the NAO's 3D-LIPM, updated every cycle from the filtered CoM state.
 
+ROS parameter ``strategy`` (default ``config/strategy.yaml``) selects the walking model of
+:mod:`nao_walk.strategies` -- ``lipm`` (below), ``lipm_alternative`` (thesis 8.4 x update),
+``preview`` (cart-table ZMP preview control, parameters ``preview.*``/``preview_model.*`` from
+``config/preview.yaml``) or ``open_loop`` (no measurement feedback); all publish the same
+/walk/lipm.
+
 Runs :class:`nao_walk.lipm.pendulum_model.PendulumModel` once per walk/com_state message
 (thesis 8.2: adaptive update eq. 8.16-8.21 and 5.15, support switch at ``t_e`` from eq. 8.7/8.8,
 dead-time prediction eq. 8.22) and publishes walk/lipm (:class:`LipmRecord`, stamped with the
@@ -24,18 +30,20 @@ from sensor_msgs.msg import JointState
 
 from nao_walk.interfaces import topics as wt
 from nao_walk.interfaces.records import GaitCommandRecord, LipmRecord, RecordCodec, RecordError
-from nao_walk.lipm import ComState, GaitCommand, PendulumModel, PendulumOutput, Side
+from nao_walk.lipm import ComState, GaitCommand, PendulumOutput, Side
 from nao_walk.nodes.record_convert import FRAME_SIDE, gait_command, lipm_record, sole_frame
 from nao_walk.description.names import DCM_CYCLE_S
 from nao_walk.interfaces.stamps import stamp_to_ns
-from nao_walk.nodes.ros_io import CONTROL_QOS, spin_node, walk_config_parameters
+from nao_walk.nodes.ros_io import CONTROL_QOS, declare_section, spin_node, walk_config_parameters
+from nao_walk.strategies import STRATEGIES, make_walking_model
 
 
 class LipmModelNode(Node):
     def __init__(self, local_chain: bool = False, **node_kwargs) -> None:
         super().__init__('lipm_model', **node_kwargs)
         cfg = walk_config_parameters(self, ('lipm', 'lipm_model'))
-        self.model = PendulumModel(cfg.lipm, cfg.model)
+        self.strategy = self._strategy_parameter()
+        self.model = self._make_model(cfg)
         self.command = GaitCommand()
         self._command_ns: int | None = None     # stamp of the cycle the command answers
         self._last_com_ns: int | None = None
@@ -52,6 +60,34 @@ class LipmModelNode(Node):
             self.create_subscription(Odometry, wt.relative(wt.COM_STATE), self.on_com_state,
                                      CONTROL_QOS)
         self.create_timer(DCM_CYCLE_S, self._watchdog)   # node clock: follows /clock on sim time
+
+    def _strategy_parameter(self) -> str:
+        """ROS parameter ``strategy`` (default ``config/strategy.yaml``); unknown -> lipm."""
+        from nao_walk.description.resources import load_config
+        name = str(self.declare_parameter('strategy', str(load_config('strategy')['strategy'])).value)
+        if name not in STRATEGIES:
+            self.get_logger().error(f'unknown strategy {name!r} (one of {", ".join(STRATEGIES)}):'
+                                    ' running lipm')
+            name = 'lipm'
+        self.get_logger().info(f'walking strategy: {name}')
+        return name
+
+    def _make_model(self, cfg):
+        """The strategy's walking model; the preview's sections of ``config/preview.yaml`` are
+        ROS parameters ``preview.<key>`` / ``preview_model.<key>``."""
+        if self.strategy != 'preview':
+            return make_walking_model(self.strategy, cfg.lipm, cfg.model)
+        from nao_walk.description.params import build_params
+        from nao_walk.description.resources import load_config
+        from nao_walk.preview import PreviewParams
+        from nao_walk.strategies.preview_strategy import PreviewModelParams
+        raw = load_config('preview')
+        servo = {**raw['preview'], 'com_height_m': cfg.lipm.com_height_m}
+        servo = build_params(PreviewParams, declare_section(self, 'preview', servo), 'preview')
+        model = build_params(PreviewModelParams,
+                             declare_section(self, 'preview_model', raw['preview_model']),
+                             'preview_model')
+        return make_walking_model('preview', cfg.lipm, cfg.model, model, servo)
 
     def _reject(self, why: str) -> None:
         self.rejected += 1
