@@ -11,7 +11,7 @@ channel             schema (encoding)                 content
                                                       at most every ``tf_period_s`` of the joint_states stamps
 /tf_static          foxglove.FrameTransforms (proto)  fixed URDF joints (every 2 s, steady clock)
 /robot_description  std_msgs/msg/String (json)        ``{"data": URDF}`` (every 2 s, steady clock)
-/walk/lipm          nao_walk.lipm (json)              the 29 named pendulum fields (``LIPM_FIELDS``)
+/walk/lipm          nao_walk.lipm (json)              the named pendulum fields (``LipmRecord``)
 /walk/com_state     nao_walk.com_state (json)         filtered CoM x, y [m], vx, vy [m/s], support frame
 /walk/support_foot  nao_walk.support_foot (json)      ``{"data": +1 left / -1 right / 0 both / 2 none}``
 /walk/torso_tilt    nao_walk.torso_tilt (json)        ``{"data": rad}``
@@ -39,10 +39,11 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosbags.typesys import Stores, get_typestore
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64, Float64MultiArray, Int8
+from std_msgs.msg import Float64, Int8
 
 from nao_logger.robot_tf import RobotTf, quat_from_matrices
 from nao_walk.interfaces import topics as W
+from nao_walk.interfaces.records import LipmRecord, RecordCodec, RecordError
 
 STRING_SCHEMA = Schema(name='std_msgs/msg/String', encoding='jsonschema',
                        data=json.dumps({'type': 'object', 'properties': {'data': {'type': 'string'}}}).encode())
@@ -76,11 +77,12 @@ class FoxgloveNode(Node):
         port = int(self.declare_parameter('port', 8765).value)
         self.period_ns = int(float(self.declare_parameter('tf_period_s', 0.02).value) * 1e9)
         self.robot = RobotTf(get_typestore(Stores.ROS2_JAZZY))
+        self._lipm_codec = RecordCodec(LipmRecord)
         self.ch_tf = FrameTransformsChannel('/tf')
         self.ch_static = FrameTransformsChannel('/tf_static')
         self.ch_urdf = Channel('/robot_description', message_encoding='json', schema=STRING_SCHEMA)
         self.ch = {
-            W.LIPM: _json_channel(W.LIPM, 'nao_walk.lipm', {n: 'number' for n in W.LIPM_FIELDS}),
+            W.LIPM: _json_channel(W.LIPM, 'nao_walk.lipm', {n: 'number' for n in LipmRecord.names()}),
             W.COM_STATE: _json_channel(W.COM_STATE, 'nao_walk.com_state',
                                        {'x': 'number', 'y': 'number', 'vx': 'number', 'vy': 'number',
                                         'frame_id': 'string'}),
@@ -100,7 +102,7 @@ class FoxgloveNode(Node):
         self.create_subscription(JointState, '/joint_states', self._on_joints, qos)
         self.create_subscription(Odometry, '/odom', self._on_odom, qos)
         self.create_subscription(Odometry, W.GT_TORSO, self._on_ground_truth, qos)
-        self.create_subscription(Float64MultiArray, W.LIPM, self._on_lipm, qos)
+        self.create_subscription(JointState, W.LIPM, self._on_lipm, qos)
         self.create_subscription(Odometry, W.COM_STATE, self._on_com, qos)
         self.create_subscription(Int8, W.SUPPORT_FOOT, lambda m: self._log(W.SUPPORT_FOOT, {'data': m.data}), qos)
         self.create_subscription(Float64, W.TORSO_TILT, lambda m: self._log(W.TORSO_TILT, {'data': m.data}), qos)
@@ -133,13 +135,13 @@ class FoxgloveNode(Node):
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
         self.robot.set_ground_truth((p.x, p.y, p.z), (q.w, q.x, q.y, q.z))
 
-    def _on_lipm(self, msg: Float64MultiArray) -> None:
-        data = list(msg.data)
-        if len(data) >= W.LIPM_SIZE:
-            self._log(W.LIPM, dict(zip(W.LIPM_FIELDS, data)))
-        else:
-            self.get_logger().warning(f'{W.LIPM}: {len(data)} values, expected {W.LIPM_SIZE}; not forwarded',
-                                      throttle_duration_sec=5.0)
+    def _on_lipm(self, msg: JointState) -> None:
+        try:
+            rec = self._lipm_codec.from_msg(msg)[0]
+        except RecordError as exc:
+            self.get_logger().warning(f'{W.LIPM}: {exc}; not forwarded', throttle_duration_sec=5.0)
+            return
+        self._log(W.LIPM, dict(zip(rec.names(), rec.values())))
 
     def _on_com(self, msg: Odometry) -> None:
         p, v = msg.pose.pose.position, msg.twist.twist.linear
