@@ -43,7 +43,7 @@ from std_msgs.msg import Float64, Int8
 
 from nao_logger.robot_tf import RobotTf, quat_from_matrices
 from nao_walk.interfaces import topics as W
-from nao_walk.interfaces.records import LipmRecord
+from nao_walk.interfaces.records import LipmRecord, RecordCodec, RecordError
 
 STRING_SCHEMA = Schema(name='std_msgs/msg/String', encoding='jsonschema',
                        data=json.dumps({'type': 'object', 'properties': {'data': {'type': 'string'}}}).encode())
@@ -77,6 +77,7 @@ class FoxgloveNode(Node):
         port = int(self.declare_parameter('port', 8765).value)
         self.period_ns = int(float(self.declare_parameter('tf_period_s', 0.02).value) * 1e9)
         self.robot = RobotTf(get_typestore(Stores.ROS2_JAZZY))
+        self._lipm_codec = RecordCodec(LipmRecord)
         self.ch_tf = FrameTransformsChannel('/tf')
         self.ch_static = FrameTransformsChannel('/tf_static')
         self.ch_urdf = Channel('/robot_description', message_encoding='json', schema=STRING_SCHEMA)
@@ -135,12 +136,12 @@ class FoxgloveNode(Node):
         self.robot.set_ground_truth((p.x, p.y, p.z), (q.w, q.x, q.y, q.z))
 
     def _on_lipm(self, msg: JointState) -> None:
-        """A record travels as JointState name/position pairs (nao_walk.interfaces.records)."""
-        if len(msg.name) != len(msg.position):
-            self.get_logger().warning(f'{W.LIPM}: {len(msg.name)} names but {len(msg.position)} values; '
-                                      'not forwarded', throttle_duration_sec=5.0)
+        try:
+            rec = self._lipm_codec.from_msg(msg)[0]
+        except RecordError as exc:
+            self.get_logger().warning(f'{W.LIPM}: {exc}; not forwarded', throttle_duration_sec=5.0)
             return
-        self._log(W.LIPM, dict(zip(msg.name, (float(v) for v in msg.position))))
+        self._log(W.LIPM, dict(zip(rec.names(), rec.values())))
 
     def _on_com(self, msg: Odometry) -> None:
         p, v = msg.pose.pose.position, msg.twist.twist.linear
