@@ -230,3 +230,35 @@ class RobotBridgeNode(Node):
             executor.spin_once(timeout_sec=0.0)
             if self._callbacks == before:
                 return
+
+
+def run_bridge_node(factory, name: str, args: list[str] | None = None) -> int:
+    """Console-script body of a real-robot bridge: init rclpy (own signal handlers, so SIGINT
+    ramps the stiffness down instead of killing the context), build the node (exit 2 on a bad
+    configuration), ``node.run(executor)``, then ``node.close_link()`` and log
+    ``node.summary()``; returns the exit code of ``run``."""
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+    from rclpy.signals import SignalHandlerOptions
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    install_signal_handlers()
+    try:
+        node = factory()
+    except (ValueError, KeyError) as exc:
+        rclpy.logging.get_logger(name).fatal(f'bad configuration: {exc}')
+        rclpy.try_shutdown()
+        return 2
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    code = 0
+    try:
+        code = node.run(executor)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.get_logger().info(f'{name} stopped: {node.summary()}')
+        node.close_link()
+        executor.remove_node(node)
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return code

@@ -21,16 +21,14 @@ from typing import Any
 
 import numpy as np
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-from rclpy.signals import SignalHandlerOptions
+from rclpy.executors import SingleThreadedExecutor
 
 from nao_sim_bridge.dcm_engine import Channel
 from nao_sim_bridge.lola.link import LinkError, LolaClient
 from nao_sim_bridge.lola.protocol import (LolaSensors, ProtocolError, decode_sensors,
                                           encode_actuators)
 from nao_sim_bridge.robot_core import RobotBridgeCore
-from nao_sim_bridge.robot_node import (STOP, RobotBridgeNode, RobotSample,
-                                       install_signal_handlers)
+from nao_sim_bridge.robot_node import STOP, RobotBridgeNode, RobotSample, run_bridge_node
 from nao_sim_bridge.ros_convert import TrajectoryCommand
 
 
@@ -149,36 +147,22 @@ class LolaBridgeNode(RobotBridgeNode):
                 return True
 
 
+    def summary(self) -> str:
+        """Cycle counts and the turnaround (packet read to packet sent) [ms]."""
+        ta = np.array(self.turnaround_s) * 1e3
+        if not ta.size:
+            return f'{self.cycles} cycles, {self.answered} answered, no packet sent'
+        return (f'{self.cycles} cycles, {self.answered} answered, {self.late} late, '
+                f'{self.rejected} rejected; turnaround median {np.median(ta):.2f} ms, p99 '
+                f'{np.percentile(ta, 99):.2f} ms, within {self.cycle_s * 1e3:g} ms '
+                f'{np.mean(ta <= self.cycle_s * 1e3):.3f}')
+
+    def close_link(self) -> None:
+        self.client.close()
+
 def main(args: list[str] | None = None) -> int:
     """Console script ``lola_bridge``."""
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    install_signal_handlers()
-    try:
-        node = LolaBridgeNode()
-    except (ValueError, KeyError) as exc:
-        rclpy.logging.get_logger('lola_bridge').fatal(f'bad configuration: {exc}')
-        rclpy.try_shutdown()
-        return 2
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    code = 0
-    try:
-        code = node.run(executor)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        ta = np.array(node.turnaround_s) * 1e3
-        node.get_logger().info(
-            f'lola_bridge stopped: {node.cycles} cycles, {node.answered} answered, {node.late} '
-            f'late, {node.rejected} rejected; turnaround median '
-            f'{np.median(ta) if ta.size else float("nan"):.2f} ms, p99 '
-            f'{np.percentile(ta, 99) if ta.size else float("nan"):.2f} ms, within '
-            f'{node.cycle_s * 1e3:g} ms {np.mean(ta <= node.cycle_s * 1e3) if ta.size else 0:.3f}')
-        node.client.close()
-        executor.remove_node(node)
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return code
+    return run_bridge_node(LolaBridgeNode, 'lola_bridge', args)
 
 
 if __name__ == '__main__':

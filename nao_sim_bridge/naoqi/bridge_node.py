@@ -29,14 +29,12 @@ from typing import Any
 
 import numpy as np
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-from rclpy.signals import SignalHandlerOptions
+from rclpy.executors import SingleThreadedExecutor
 
 from nao_walk.description.robot_model import JOINT_NAMES
 from nao_sim_bridge.dcm_engine import Channel
 from nao_sim_bridge.naoqi import protocol as nq
-from nao_sim_bridge.robot_node import (STOP, RobotBridgeNode, RobotSample,
-                                       install_signal_handlers)
+from nao_sim_bridge.robot_node import STOP, RobotBridgeNode, RobotSample, run_bridge_node
 from nao_sim_bridge.ros_convert import TrajectoryCommand
 from nao_sim_bridge.safety import StiffnessSupervisor
 
@@ -268,31 +266,15 @@ class NaoqiBridgeNode(RobotBridgeNode):
             executor.spin_once(timeout_sec=remaining)
 
 
+    def summary(self) -> str:
+        return f'{self.cycles} samples, {self.rejected} rejected'
+
+    def close_link(self) -> None:
+        self.link.close()
+
 def main(args: list[str] | None = None) -> int:
     """Console script ``naoqi_bridge``."""
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    install_signal_handlers()
-    try:
-        node = NaoqiBridgeNode()
-    except (ValueError, KeyError) as exc:
-        rclpy.logging.get_logger('naoqi_bridge').fatal(f'bad configuration: {exc}')
-        rclpy.try_shutdown()
-        return 2
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    code = 0
-    try:
-        code = node.run(executor)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.get_logger().info(f'naoqi_bridge stopped: {node.cycles} samples, '
-                               f'{node.rejected} rejected')
-        node.link.close()
-        executor.remove_node(node)
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return code
+    return run_bridge_node(NaoqiBridgeNode, 'naoqi_bridge', args)
 
 
 if __name__ == '__main__':
