@@ -59,11 +59,11 @@ class InProcessOdometry:
 
 
 def _truth_pose(sim):
-    from nao_walk.planning.pose2d import Pose2D, yaw_from_quaternion
+    from nao_walk.description.transforms import yaw_of_quaternion_wxyz
+    from nao_walk.planning.pose2d import Pose2D
     gt = sim.ground_truth()
-    w, x, y, z = (float(v) for v in gt.torso_quat_wxyz)
     return Pose2D(float(gt.torso_position[0]), float(gt.torso_position[1]),
-                  yaw_from_quaternion(x, y, z, w))
+                  yaw_of_quaternion_wxyz(gt.torso_quat_wxyz))
 
 
 def errors(goal_rel, odom0, odom1, true0, true1) -> dict:

@@ -14,7 +14,8 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry, Path
 from std_srvs.srv import Trigger
 
-from nao_walk.planning.pose2d import Pose2D, wrap_angle, yaw_from_quaternion
+from nao_walk.description.transforms import yaw_of_quaternion_wxyz
+from nao_walk.planning.pose2d import Pose2D, wrap_angle
 from walking_graph import QOS, WalkingGraph
 
 GOAL = Pose2D(1.5, 0.5, math.pi / 2)
@@ -42,7 +43,7 @@ class GoalGraph:
     @staticmethod
     def _pose(msg: Odometry) -> Pose2D:
         p, o = msg.pose.pose.position, msg.pose.pose.orientation
-        return Pose2D(p.x, p.y, yaw_from_quaternion(o.x, o.y, o.z, o.w))
+        return Pose2D(p.x, p.y, yaw_of_quaternion_wxyz((o.w, o.x, o.y, o.z)))
 
     def _on_truth(self, msg: Odometry) -> None:
         self.truth = self._pose(msg)

@@ -44,11 +44,14 @@ from rclpy.node import Node
 from std_srvs.srv import Trigger
 
 from nao_walk.description.resources import load_config
-from nao_walk.nodes.ros_io import CONTROL_QOS, declare_section, spin_node, stamp_s
+from nao_walk.interfaces import topics as wt
+from nao_walk.interfaces.stamps import stamp_to_s
+from nao_walk.nodes.ros_io import CONTROL_QOS, declare_section, spin_node
 from nao_walk.planning.goal_config import SECTIONS, GoalConfig, goal_config_from_dict
 from nao_walk.planning.legged_plan import Plan, best_plan
 from nao_walk.planning.path_follower import FollowCommand, FollowState, PathFollower
-from nao_walk.planning.pose2d import Pose2D, yaw_from_quaternion
+from nao_walk.description.transforms import quaternion_wxyz_of_yaw, yaw_of_quaternion_wxyz
+from nao_walk.planning.pose2d import Pose2D
 from nao_walk.planning.sampled_path import SampledPath, sample_plan
 from nao_walk.planning.segments import SegmentError
 
@@ -74,7 +77,7 @@ def goal_in_odom(frame: str, px: float, py: float, q: tuple[float, float, float,
     if robot is None:
         raise GoalRejected('no odom received yet')
     x, y, z, w = (v / norm for v in q)
-    pose = Pose2D(px, py, yaw_from_quaternion(x, y, z, w))
+    pose = Pose2D(px, py, yaw_of_quaternion_wxyz((w, x, y, z)))
     goal = robot.compose(pose) if frame == 'base_footprint' else pose
     d = robot.distance(goal)
     if d > max_distance_m:
@@ -108,14 +111,15 @@ class GoalWalkerNode(Node):
         self._last_odom_wall: float | None = None    # node clock [s] at the last /odom
         self._goal_sent_ns = 0                       # publisher's source stamp of the goal
         self._own: deque[tuple[float, float, float]] = deque(maxlen=OWN_COMMANDS_KEPT)
-        self.pub_cmd = self.create_publisher(Twist, 'cmd_vel', CONTROL_QOS)
-        self.pub_plan = self.create_publisher(Path, 'plan', CONTROL_QOS)
+        self.pub_cmd = self.create_publisher(Twist, wt.relative(wt.CMD_VEL), CONTROL_QOS)
+        self.pub_plan = self.create_publisher(Path, wt.relative(wt.PLAN), CONTROL_QOS)
         self.pub_progress = self.create_publisher(DiagnosticStatus, '~/progress', CONTROL_QOS)
-        self.create_subscription(PoseStamped, 'goal_pose', self._on_goal, CONTROL_QOS)
-        self.create_subscription(Odometry, 'odom', self._on_odom, CONTROL_QOS)
-        self.create_subscription(Twist, 'cmd_vel', self._on_cmd_vel, CONTROL_QOS)
+        self.create_subscription(PoseStamped, wt.relative(wt.GOAL_POSE), self._on_goal,
+                                 CONTROL_QOS)
+        self.create_subscription(Odometry, wt.relative(wt.ODOM), self._on_odom, CONTROL_QOS)
+        self.create_subscription(Twist, wt.relative(wt.CMD_VEL), self._on_cmd_vel, CONTROL_QOS)
         self.create_service(Trigger, '~/cancel', self._on_cancel)
-        self.stop_client = self.create_client(Trigger, 'walk/stop')
+        self.stop_client = self.create_client(Trigger, wt.relative(wt.WALK_STOP))
         self.create_timer(self.cfg.walker.progress_period_s, self._on_timer)
 
     # ------------------------------------------------------------------ helpers
@@ -180,9 +184,9 @@ class GoalWalkerNode(Node):
         if not all(math.isfinite(v) for v in vals):
             self.get_logger().warning(f'odom ignored: non-finite {vals}', throttle_duration_sec=2.0)
             return
-        self.robot = Pose2D(p.x, p.y, yaw_from_quaternion(o.x, o.y, o.z, o.w))
+        self.robot = Pose2D(p.x, p.y, yaw_of_quaternion_wxyz((o.w, o.x, o.y, o.z)))
         self.odom_count += 1
-        self._odom_t = stamp_s(msg.header.stamp)
+        self._odom_t = stamp_to_s(msg.header.stamp)
         self._last_odom_wall = self._now_s()
         if self.state != FollowState.WALKING or self.follower is None:
             return
@@ -230,8 +234,9 @@ class GoalWalkerNode(Node):
             ps = PoseStamped()
             ps.header = out.header
             ps.pose.position.x, ps.pose.position.y = float(path.x[i]), float(path.y[i])
-            yaw = float(path.yaw[i])
-            ps.pose.orientation.z, ps.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+            w, x, y, z = quaternion_wxyz_of_yaw(float(path.yaw[i]))
+            ps.pose.orientation.x, ps.pose.orientation.y = x, y
+            ps.pose.orientation.z, ps.pose.orientation.w = z, w
             out.poses.append(ps)
         return out
 

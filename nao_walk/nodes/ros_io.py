@@ -1,28 +1,27 @@
 """Small rclpy helpers shared by the walking nodes (QoS, stamps, parameters, spinning)."""
 from __future__ import annotations
 
-import math
 from typing import Any, Callable
 
 import rclpy
-from builtin_interfaces.msg import Time
 from rclpy.executors import ExternalShutdownException
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-# Control topics: reliable, shallow (the newest message is the one that matters; lockstep
-# answers must not be dropped).
-CONTROL_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                         reliability=ReliabilityPolicy.RELIABLE)
+from nao_walk.interfaces import qos
 
 
-def stamp_ns(stamp: Time) -> int:
-    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+def qos_profile(values: qos.QosValues) -> QoSProfile:
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=values.depth,
+                      reliability=ReliabilityPolicy.RELIABLE if values.reliable
+                      else ReliabilityPolicy.BEST_EFFORT,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL if values.transient_local
+                      else DurabilityPolicy.VOLATILE)
 
 
-def stamp_s(stamp: Time) -> float:
-    return stamp.sec + stamp.nanosec * 1e-9
+CONTROL_QOS = qos_profile(qos.CONTROL)
+SCHEDULE_QOS = qos_profile(qos.SCHEDULE)
 
 
 def declare_section(node: Node, section: str, defaults: dict[str, Any]) -> dict[str, Any]:
@@ -39,18 +38,23 @@ def declare_section(node: Node, section: str, defaults: dict[str, Any]) -> dict[
 def walk_config_parameters(node: Node, sections: tuple[str, ...]):
     """Declare every key of the given ``config/walk.yaml`` sections as a ROS parameter
     ``<section>.<key>`` (default = the YAML value) and build the :class:`WalkConfig` from the
-    parameter values (so ``--ros-args -p swing.step_height_m:=0.03`` works)."""
+    parameter values (so ``--ros-args -p swing.step_height_m:=0.03`` works). The parameter
+    ``config_overlay`` (a path or a name under config/, e.g. ``tuned/walk``) applies a partial
+    walk.yaml first (:func:`~nao_walk.controller.walk_config.read_overrides`)."""
     from nao_walk.description.resources import load_config
-    from nao_walk.controller.walk_config import WalkConfig
+    from nao_walk.controller.walk_config import WalkConfig, read_overrides
     cfg = load_config('walk')
+    # an overlay (a partial walk.yaml such as the tuner's config/tuned/*.yaml) replaces the
+    # shipped values before they become the parameters' defaults
+    if not node.has_parameter('config_overlay'):
+        node.declare_parameter('config_overlay', '')
+    overlay = str(node.get_parameter('config_overlay').value or '')
+    for section, values in (read_overrides(overlay) if overlay else {}).items():
+        cfg[section] = {**(cfg.get(section) or {}), **values}
     for section in sections:
         values = cfg.get(section) or {}
         cfg[section] = {**values, **declare_section(node, section, values)}
     return WalkConfig.from_dict(cfg)
-
-
-def finite(*values: float) -> bool:
-    return all(isinstance(v, (int, float)) and math.isfinite(v) for v in values)
 
 
 def spin_node(factory: Callable[[], Node], args=None) -> int:

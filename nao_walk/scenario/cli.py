@@ -2,7 +2,7 @@
 
 Usage::
 
-    nao_scenario [SCENARIO] [--runs-dir DIR] [--realtime] [--no-logger] [--timeout-factor F]
+    nao_scenario [SCENARIO] [--runs-dir DIR] [--realtime] [--no-logger] [--timeout-factor F] [--video]
 
 SCENARIO is a YAML path or the name of ``config/scenarios/<name>.yaml`` (default ``demo``; format
 in :mod:`nao_walk.scenario.spec`). Every node of ``DEFAULT_NODES`` that the scenario lists and
@@ -10,16 +10,18 @@ whose module imports is started as ``python -c 'from <module> import main; main(
 venv's interpreter, a clean environment, a fresh ROS_DOMAIN_ID, localhost discovery and its
 output in ``<run>/logs/<node>.log``; missing modules are skipped with a warning.
 
-The scenario starts (t = 0) at the first ground-truth cycle after the graph is ready (all node
-names discovered, the logger subscribed, a /joint_commands publisher if kinematics runs) plus
-SETTLE_S wall seconds for the endpoint matching to finish. The runner node then follows sim
-time: /cmd_vel every 0.1 s of sim time (driven by the ground-truth cycles, so exactly 10 Hz at
-any sim speed) and at every command change, pushes on /sim/push (``body@duration_s``,
-world-axis force), the /walk/start and /walk/stop services, fault-injection kills; it records
-/sim/ground_truth/* and /walk/*. It stops at duration_s sim seconds (failure: wall budget
+The graph is ready when every node name is discovered, the logger, the walking engine (on
+/cmd_vel_stamped), the bridge (on /sim/push) and each link of the walking chain are matched and
+a /joint_commands publisher exists; SETTLE_S wall seconds later the runner sends the whole
+timeline stamped in sim time and (lockstep) releases the bridge's cycle 0 with /sim/start, so
+the same scenario and noise seed give the same run on an idle or a loaded machine (see
+:mod:`nao_walk.scenario.runner_node`). Fault-injection kills act when the runner sees their
+time pass; it records /sim/ground_truth/* and /walk/*. It stops at duration_s sim seconds (failure: wall budget
 60 s + F x duration_s exceeded, or 30 s without a sim cycle), stops every process (SIGINT,
 then SIGTERM, SIGKILL; the logger last), writes the run directory via
-:mod:`nao_walk.scenario.report` and prints its path as the last line of stdout.
+:mod:`nao_walk.scenario.report` and prints its path as the last line of stdout. ``--video`` then renders
+the recorded bag offscreen into ``<run>/run.mp4`` (+ ``run_t<T>s.png`` at the first push) with
+``python -m nao_sim_bridge.render --bag`` in its own process (MUJOCO_GL=egl).
 
 Exit code: 0 = the scenario ran to its end (even if the robot fell: see summary.json), 1 = an
 infrastructure failure (a node died, no clock, timeout, interrupted), 2 = bad arguments/scenario.
@@ -37,6 +39,7 @@ import json
 import os
 import shutil
 import signal
+import subprocess
 import sys
 import time
 from datetime import datetime, timezone
@@ -60,9 +63,10 @@ STALL_S = 30.0      # wall time without any ground-truth cycle -> failure (sim c
 SETTLE_S = 1.0      # wall time after the graph is discovered, so every reader/writer pair matches
 
 
-def _ready(node: Node, graph: Graph) -> str | None:
+def _ready(node: Node, graph: Graph, held: bool) -> str | None:
     """What the graph still waits for (None = ready); DomainSharedError if a second bridge
-    (another graph in the same ROS_DOMAIN_ID) is visible."""
+    (another graph in the same ROS_DOMAIN_ID) is visible. ``held``: the bridge holds cycle 0
+    until /sim/start (lockstep), so no ground truth flows yet."""
     all_names = node.get_node_names()
     if all_names.count('sim_bridge') > 1 or node.count_publishers('/sim/ground_truth/torso') > 1:
         raise DomainSharedError(f'another sim_bridge runs in ROS_DOMAIN_ID '
@@ -71,8 +75,18 @@ def _ready(node: Node, graph: Graph) -> str | None:
     missing = [n for n in graph.procs if n not in names]
     if missing:
         return f'nodes {", ".join(missing)}'
-    if node.gt_count == 0:
+    if not held and node.gt_count == 0:
         return 'ground truth from sim_bridge'
+    if node.pub_push.get_subscription_count() < 1:
+        return 'sim_bridge matching /sim/push'
+    if 'walking_engine' in graph.procs and node.pub_sched.get_subscription_count() < 1:
+        return 'walking_engine matching /cmd_vel_stamped'
+    for topic in ('/joint_states', '/walk/com_state', '/walk/lipm', '/walk/targets'):
+        if 'state_estimator' in graph.procs and node.count_subscribers(topic) < 1:
+            return f'a subscriber of {topic}'
+    if 'goal_walker' in graph.procs and (node.pub_goal_event.get_subscription_count() < 1
+                                         or node.count_subscribers('/odom') < 2):
+        return 'goal_walker matching /goal_pose and /odom'
     if 'nao_logger' in graph.procs and node.count_subscribers('/sim/ground_truth/torso') < 2:
         return 'nao_logger subscriptions'
     if 'kinematics' in graph.procs and node.count_publishers('/joint_commands') < 1:
@@ -107,7 +121,24 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument('--no-logger', action='store_true', help='do not start nao_logger (no bag)')
     p.add_argument('--timeout-factor', type=float, default=20.0,
                    help='wall budget = 60 s + F x duration_s (default 20)')
+    p.add_argument('--video', action='store_true', help='render the recorded run into <run>/run.mp4')
     return p.parse_args(argv)
+
+
+def _render_video(run_dir: Path, bags: list[str], pushes: list) -> None:
+    """``<run>/run.mp4`` from the first bag (a frame PNG 50 ms into the first push); failures only warn."""
+    if not bags:
+        print('nao_scenario: --video: no bag recorded, no video', flush=True)
+        return
+    cmd = [sys.executable, '-m', 'nao_sim_bridge.render', '--bag', str(run_dir / bags[0]),
+           str(run_dir / 'run.mp4')]
+    for push in pushes[:1]:
+        cmd += ['--png-at', f'{push["time_s"] + 0.05:.3f}']
+    env = dict(os.environ, MUJOCO_GL=os.environ.get('MUJOCO_GL', 'egl'))
+    with open(run_dir / 'logs' / 'render.log', 'wb') as log:
+        rc = subprocess.call(cmd, env=env, stdout=log, stderr=subprocess.STDOUT)
+    print(f'nao_scenario: video {run_dir / "run.mp4"}' if rc == 0 else
+          f'nao_scenario: WARNING: rendering failed (see {run_dir / "logs" / "render.log"})', flush=True)
 
 
 def _supervise(node: Node, graph: Graph, scenario: spec.Scenario, opts: argparse.Namespace,
@@ -118,9 +149,10 @@ def _supervise(node: Node, graph: Graph, scenario: spec.Scenario, opts: argparse
     import rclpy
     deadline = time.monotonic() + STARTUP_TIMEOUT_S
     ready_at = None
+    held = scenario.clock_mode == 'lockstep' and not opts.realtime
     while not node.armed:
         rclpy.spin_once(node, timeout_sec=0.05)
-        waiting = _ready(node, graph)
+        waiting = _ready(node, graph, held)
         if waiting is None:
             ready_at = ready_at or time.monotonic()
             node.armed = time.monotonic() - ready_at >= SETTLE_S
@@ -132,6 +164,11 @@ def _supervise(node: Node, graph: Graph, scenario: spec.Scenario, opts: argparse
             return f'graph not ready after {STARTUP_TIMEOUT_S:g} s: waiting for {waiting}', 0.0
     print(f'graph ready after {time.monotonic() - wall0:.1f} s ({", ".join(graph.procs)})',
           flush=True)
+    if held:
+        failure = node.start()
+        if failure:
+            return failure, 0.0
+        node.last_gt_wall = time.monotonic()
     wall_run0 = time.monotonic()
     budget = spec.wall_timeout_s(scenario.duration_s, opts.timeout_factor, STARTUP_TIMEOUT_S)
     failure = None
@@ -224,6 +261,7 @@ def main(args: list[str] | None = None) -> int:
         'gait_states': node.gait_states if node is not None else [],
         'bag': _bags(run_dir), 'description': scenario.description,
     }
+    summary: dict = {}
     try:
         summary = write_report(run_dir, scenario.name, scenario.duration_s, rec,
                                walking=scenario.walking_interval(),
@@ -234,6 +272,8 @@ def main(args: list[str] | None = None) -> int:
                                                    'real_time_factor')}, indent=2))
     except ReportError as exc:
         failure = failure or f'report: {exc}'
+    if opts.video:
+        _render_video(run_dir, extra['bag'], summary.get('pushes', []))
     if failure:
         print(f'FAILED: {failure}', flush=True)
     print(run_dir, flush=True)
