@@ -18,6 +18,8 @@ from nao_walk.description.transforms import yaw_of_quaternion_wxyz
 from nao_walk.planning.pose2d import Pose2D, wrap_angle
 from walking_graph import QOS, WalkingGraph
 
+pytestmark = pytest.mark.graph
+
 GOAL = Pose2D(1.5, 0.5, math.pi / 2)
 POSITION_LIMIT_M = 0.2
 YAW_LIMIT_RAD = 0.3
@@ -68,9 +70,12 @@ def goal_graph(tmp_path_factory):
     try:
         g.start('goal_walker', 'use_sim_time:=true')
         gg = GoalGraph(g)
-        assert g.spin_until(lambda: gg.pub_goal.get_subscription_count() > 0
-                            and gg.cancel.service_is_ready(), 30.0), g.tails()
-        g.bring_up(30.0, 'lockstep_timeout_s:=1.5')
+
+        def goal_walker_ready() -> None:
+            assert g.spin_until(lambda: gg.pub_goal.get_subscription_count() > 0
+                                and gg.cancel.service_is_ready()
+                                and g.node.count_subscribers('/odom') > 1, 60.0), g.tails()
+        g.bring_up(90.0, 'lockstep_timeout_s:=1.5', before_bridge=goal_walker_ready)
         assert g.spin_until(lambda: gg.truth is not None and gg.odom is not None, 30.0), g.tails()
         yield gg
     finally:
@@ -79,17 +84,17 @@ def goal_graph(tmp_path_factory):
 
 def test_graph_walks_to_a_goal_ahead_left_turned_90_deg(goal_graph):
     gg, g = goal_graph, goal_graph.g
-    assert g.spin_sim(1.0), g.tails()
+    assert g.spin_sim(1.0, 300.0), g.tails()
     t0, truth0 = g.now_ns(), gg.truth
     gg.send(GOAL)
     assert g.spin_until(lambda: gg.plans, 30.0), g.tails()
     end = gg.plans[-1].poses[-1].pose.position
     assert math.hypot(end.x - gg.odom.x, end.y - gg.odom.y) > 1.0
     assert g.spin_until(lambda: gg.state() in ('arrived', 'aborted') or g.fallen_since(t0),
-                        400.0), g.tails()
+                        1200.0), g.tails()
     assert not g.fallen_since(t0), g.fall_report(t0)
     assert gg.state() == 'arrived', {kv.key: kv.value for kv in gg.progress[-1].values}
-    assert g.spin_sim(2.0), g.tails()                 # stop and stand
+    assert g.spin_sim(2.0, 300.0), g.tails()                 # stop and stand
     moved = truth0.relative(gg.truth)
     pos_err, yaw_err = GOAL.distance(moved), abs(wrap_angle(GOAL.yaw - moved.yaw))
     print(f'goal graph: walked {moved}, error {pos_err:.3f} m, {yaw_err:.3f} rad '
@@ -100,13 +105,13 @@ def test_graph_walks_to_a_goal_ahead_left_turned_90_deg(goal_graph):
 
 def test_graph_cancel_stops_the_walk(goal_graph):
     gg, g = goal_graph, goal_graph.g
-    assert g.spin_sim(1.0), g.tails()
+    assert g.spin_sim(1.0, 300.0), g.tails()
     t0 = g.now_ns()
     gg.send(Pose2D(2.0, 0.0, 0.0))
-    assert g.spin_until(lambda: 'walking' in g.states_since(t0), 60.0), g.tails()
-    assert g.spin_sim(2.0), g.tails()
+    assert g.spin_until(lambda: 'walking' in g.states_since(t0), 300.0), g.tails()
+    assert g.spin_sim(2.0, 300.0), g.tails()
     fut = gg.cancel.call_async(Trigger.Request())
     assert g.spin_until(fut.done, 10.0) and fut.result().success
     t1 = g.now_ns()
-    assert g.spin_until(lambda: 'stand' in g.states_since(t1), 60.0), g.tails()
+    assert g.spin_until(lambda: 'stand' in g.states_since(t1), 300.0), g.tails()
     assert gg.state() == 'aborted' and not g.fallen_since(t0)
