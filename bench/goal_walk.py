@@ -2,7 +2,9 @@
 
 Each goal (seed s of ``--seeds``, default 0..19): ``random.Random(s)`` draws the distance
 U(1, 3) m, the bearing U(-pi, pi) and the final heading U(-pi, pi), relative to the robot.
-In-process loop (``--mode inprocess``, default): SimRobot (config/sim.yaml: noise on with
+In-process loop (the node graph runs at 0.07-1.3x real time on this 2-core machine, too slow for
+20 goals; goals through the graph: test/test_goal_walking_graph.py and ``nao_scenario
+goal_course``): SimRobot (config/sim.yaml: noise on with
 ``noise_seed`` = s, dead time 40 ms, lockstep) + WalkController (the controller nodes' core) +
 footstep odometry composed exactly as the ``state_estimator`` node does + the goal walker's
 planner and follower (config/goal.yaml). The robot stands ``--stand-s`` s, gets the goal, walks

@@ -1,5 +1,6 @@
 """The full walking graph plus goal_walker as real processes: a goal 1.5 m ahead and 0.5 m to
-the left with a 90 deg final heading, walked on /odom, checked by ground truth; cancel stops. One graph serves both tests, in order.
+the left with a 90 deg final heading, walked on /odom, checked by ground truth; cancel stops. One graph
+serves both tests, in order.
 
 The goal is given in ``base_footprint`` (relative to the robot when it arrives); its ground-truth
 error compares the true torso displacement since then, ``T0^-1 T1``, with the goal.

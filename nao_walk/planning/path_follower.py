@@ -8,8 +8,8 @@ Per call with the robot pose ``p = (x, y, yaw)`` (odometry) at time ``t`` [s]:
 2. Speed cap from the remaining travel ``r = max(travel_end - travel_i, |goal - p|)`` [m]:
    ``v = max(v_min, min(v_f, sqrt(2 a_dec max(r - tol_p, 0))))`` [m/s].
 3. Command by the kind of segment ``i`` belongs to (the last sample of a segment counts for the
-   next one, so a finished turn hands over to the straight line), with the look-ahead sample ``j`` at progress
-   ``progress_i + L`` given in the body frame as ``(bx, by, byaw)``:
+   next one, so a finished turn hands over to the straight line), with the look-ahead sample
+   ``j`` at progress ``progress_i + L`` given in the body frame as ``(bx, by, byaw)``:
 
    - forward (L, R, S; pure pursuit): ``alpha = atan2(by, bx)``, ``vx = v max(cos alpha, 0)``,
      ``wz = 2 max(vx, v_turn) sin(alpha) / sqrt(bx^2 + by^2)`` (curvature of the circle through
@@ -136,7 +136,8 @@ class PathFollower:
                 self.state = FollowState.ARRIVED
                 self.reason = f'arrived: {dist:.3f} m, {yaw_err:+.3f} rad from the goal (odometry)'
             elif t_s - self.t_start_s > self.timeout_s:
-                self.abort(f'timeout after {t_s - self.t_start_s:.1f} s (limit {self.timeout_s:.1f} s)')
+                self.abort(f'timeout after {t_s - self.t_start_s:.1f} s '
+                           f'(limit {self.timeout_s:.1f} s)')
         if self.state != FollowState.WALKING:
             return FollowCommand(0.0, 0.0, 0.0, self.state, dist, yaw_err, self.index, 'stop')
         window = 2.0 * p.lookahead_m + 0.3
