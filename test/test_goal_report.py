@@ -38,11 +38,12 @@ def test_odom_goals_and_windows():
     assert (rel.x, rel.y, rel.yaw) == pytest.approx((1.0, 1.0, 0.0))
     g2 = GoalRecord(5.0, 0.0, 0.0, 0.0, 'odom', (1.0, 1.0, 0.0), None)
     torso = [(t, 0.0, 0.0, 0.3, 0.0) for t in range(11)]
-    states = [(1.0, 'walking'), (4.0, 'aborted'), (6.0, 'walking')]
+    states = [(1.0, 'walking'), (4.0, 'aborted'), (5.0, 'walking'), (6.0, 'arrived')]
     r1, r2 = goal_results([g1, g2], states, torso, [], 10.0)
     assert r1['reached'] is False and r1['state'] == 'aborted' and r1['time_s'] is None
     assert r1['position_error_m'] == pytest.approx(math.sqrt(2), abs=1e-4)   # never moved
-    assert r2['state'] == 'walking' and r2['position_error_m'] is None   # no odom at the goal
+    assert r2['state'] == 'arrived' and r2['reached'] and r2['time_s'] == pytest.approx(1.0)
+    assert r2['position_error_m'] is None   # no odom pose when the goal was sent
 
 
 def test_truth_is_aligned_with_odometry_and_plot_is_written(tmp_path):

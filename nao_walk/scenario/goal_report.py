@@ -3,7 +3,7 @@ odometry and ground truth (no rclpy).
 
 Per goal k sent at scenario time ``t_k`` (frame ``odom`` or ``base_footprint``):
 
-* window: from ``t_k`` to the next goal's time (or the end of the run);
+* window: from ``t_k`` to the next goal's time (exclusive) or the end of the run;
 * ``reached``: the goal walker reported ``arrived`` in the window; ``time_s`` = that report's
   time - ``t_k`` (None if it never arrived); ``state``: the last goal-walker state in the window;
 * the goal relative to the robot at ``t_k``: ``G = O_k^-1 goal`` (``odom`` goals, ``O_k`` the
@@ -65,8 +65,11 @@ def goal_results(goals: Sequence[GoalRecord], states: Sequence[tuple[float, str]
     ``odom`` rows (t, x, y, yaw), ``states`` (t, goal-walker state)."""
     out = []
     for k, g in enumerate(goals):
-        t_end = goals[k + 1].time_s if k + 1 < len(goals) else end_s
-        window = [(t, s) for t, s in states if g.time_s < t <= t_end + 1e-9]
+        last = k + 1 == len(goals)
+        t_end = end_s if last else goals[k + 1].time_s
+        # the next goal's first report belongs to the next goal (it can share the cycle)
+        window = [(t, s) for t, s in states
+                  if g.time_s < t and (t <= t_end + 1e-9 if last else t < t_end - 1e-9)]
         arrived = [t for t, s in window if s == 'arrived']
         row: dict[str, Any] = {'x_m': g.x_m, 'y_m': g.y_m, 'yaw_rad': g.yaw_rad,
                                'frame': g.frame, 'sent_s': round(g.time_s, 3),
