@@ -17,7 +17,7 @@ setup(
         ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
         ('share/' + PACKAGE + '/config/scenarios', glob('config/scenarios/*.yaml')),
     ],
-    install_requires=['setuptools', 'numpy', 'PyYAML'],
+    install_requires=['setuptools', 'numpy', 'PyYAML', 'msgpack', 'qi'],
     zip_safe=True,
     maintainer='nao_walk developers',
     maintainer_email='nao_walk@example.org',
@@ -26,7 +26,12 @@ setup(
     entry_points={
         'console_scripts': [
             'nao_model_info = nao_walk.tools.model_info:main',
+            'nao_compare = nao_walk.tools.compare:main',
             'sim_bridge = nao_sim_bridge.bridge_node:main',
+            'lola_bridge = nao_sim_bridge.lola.bridge_node:main',
+            'fake_lola = nao_sim_bridge.lola.fake:main',
+            'naoqi_bridge = nao_sim_bridge.naoqi.bridge_node:main',
+            'fake_naoqi = nao_sim_bridge.naoqi.fake:main',
             'state_estimator = nao_walk.nodes.state_estimator_node:main',
             'lipm_model = nao_walk.nodes.lipm_model_node:main',
             'walking_engine = nao_walk.nodes.walking_engine_node:main',

@@ -6,7 +6,7 @@ In-process loop (the node graph runs at 0.07-1.3x real time on this 2-core machi
 20 goals; goals through the graph: test/test_goal_walking_graph.py and ``nao_scenario
 goal_course``): SimRobot (config/sim.yaml: noise on with
 ``noise_seed`` = s, dead time 40 ms, lockstep) + WalkController (the controller nodes' core) +
-footstep odometry composed exactly as the ``state_estimator`` node does + the goal walker's
+its footstep odometry (``WalkController.odom``, as the ``state_estimator`` node) + the goal walker's
 planner and follower (config/goal.yaml). The robot stands ``--stand-s`` s, gets the goal, walks
 until the follower reports arrived/aborted (or a fall or ``--max-s``), is stopped and left
 ``--settle-s`` s to stand.
@@ -44,22 +44,6 @@ def goal_for_seed(seed: int) -> tuple[float, float, float]:
     return d * math.cos(bearing), d * math.sin(bearing), yaw
 
 
-class InProcessOdometry:
-    """Footstep odometry from the estimator output, composed as in ``state_estimator``."""
-
-    def __init__(self, foot_separation_m: float) -> None:
-        from nao_walk.estimation.odometry import FootstepOdometry
-        self.odometry = FootstepOdometry(foot_separation_m)
-        self._last_other = None
-
-    def update(self, est):
-        from nao_walk.planning.pose2d import Pose2D
-        if est.switched and self._last_other is not None:
-            self.odometry.set_support(est.support, self._last_other)
-        self._last_other = est.other_sole
-        return Pose2D(*self.odometry.robot_pose(est.com.x, est.com.y, est.torso_rpy[2]))
-
-
 def _truth_pose(sim):
     from nao_walk.description.transforms import yaw_of_quaternion_wxyz
     from nao_walk.planning.pose2d import Pose2D
@@ -94,7 +78,6 @@ def run_goal_inprocess(seed: int, stand_s: float, max_s: float, settle_s: float)
     cfg = load_goal_config()
     sim = SimRobot(SimConfig.load(noise_seed=int(seed)))
     ctl = WalkController()
-    odom = InProcessOdometry(ctl.config.lipm.foot_separation_m)
     goal_rel = Pose2D(*goal_for_seed(seed))
     dt = sim.config.dcm_cycle_s
     follower = plan = None
@@ -118,7 +101,7 @@ def run_goal_inprocess(seed: int, stand_s: float, max_s: float, settle_s: float)
                 state, t_done = c.state.value, t
                 ctl.walker.request_stop('goal ' + c.state.value)
         out = ctl.step(t, s.joint_position, s.gyro, s.accel, s.fsr)
-        pose = odom.update(out.estimate)
+        pose = Pose2D(*ctl.odom)
         sim.step(out.q, out.stiffness)
         if sim.fallen or out.targets.state.value == 'fallen':
             fell = True

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from nao_walk.gait.engine import CommandResult, GaitParams, GaitState, WalkingEngine, WalkTargets
 from nao_walk.lipm.phase import ComState, LipmParams, PendulumPhase, Side
-from nao_walk.lipm.pendulum_model import (GaitCommand, PendulumModel, PendulumModelParams,
+from nao_walk.lipm.pendulum_model import (FootLoad, GaitCommand, PendulumModel, PendulumModelParams,
                                           PendulumOutput)
 from nao_walk.gait.speed_controller import SpeedParams
 from nao_walk.gait.swing_foot import SwingParams
@@ -36,10 +36,10 @@ class Walker:
         self.command = GaitCommand()
 
     def update(self, t: float, com: ComState | None, com_side: Side | None = None,
-               fallen: bool = False) -> WalkTargets:
+               fallen: bool = False, load: FootLoad | None = None) -> WalkTargets:
         """One cycle at ``t`` [s] with the filtered CoM state in the ground frame of
         ``com_side`` (default: the model's support side)."""
-        self.output = self.model.update(t, com, com_side, self.command)
+        self.output = self.model.update(t, com, com_side, self.command, load)
         targets = self.engine.update(t, self.output, fallen=fallen)
         self.command = self.engine.gait_command()
         return targets

@@ -25,6 +25,10 @@ class SwingFootError(ValueError):
 class SwingParams:
     step_height_m: float
     reach_fraction: float  # fraction of the phase after which x, y, yaw are held
+    overtime_descent_mps: float   # waiting for load past t_e: the sole goes on down
+    overtime_depth_m: float       # ... at most this far below the floor
+    contact_hold_progress: float  # FSR contact after this progress: x, y, yaw held
+    lead_s: float                 # swing trajectory ends this much earlier (servo lag) [s]
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.step_height_m) and 0 <= self.step_height_m <= 0.1):

@@ -13,7 +13,7 @@ class NodeEntry:
 
     name: str                  # entry name = expected ROS node name
     module: str
-    role: str                  # 'bridge' | 'walking' | 'goal' | 'logger'
+    role: str                  # 'bridge' | 'fake' | 'robot_bridge' | 'walking' | 'goal' | 'logger'
     use_sim_time: bool = True
 
 
@@ -30,3 +30,15 @@ NODE_NAMES = tuple(n.name for n in DEFAULT_NODES)
 # started only when a scenario needs it (goal events): the default selection leaves it out
 ON_DEMAND = ('goal_walker',)
 DEFAULT_SELECTION = tuple(n for n in NODE_NAMES if n not in ON_DEMAND)
+
+# ``--bridge lola|naoqi``: the sim_bridge entry is replaced by a protocol fake (the MuJoCo NAO behind
+# the robot's interface, with ground truth) and the real-robot bridge that talks to it.
+ROBOT_BRIDGES: dict[str, tuple[NodeEntry, ...]] = {
+    'lola': (NodeEntry('fake_lola', 'nao_sim_bridge.lola.fake', 'fake', use_sim_time=False),
+             NodeEntry('lola_bridge', 'nao_sim_bridge.lola.bridge_node', 'robot_bridge',
+                       use_sim_time=False)),
+    'naoqi': (NodeEntry('fake_naoqi', 'nao_sim_bridge.naoqi.fake', 'fake', use_sim_time=False),
+              NodeEntry('naoqi_bridge', 'nao_sim_bridge.naoqi.bridge_node', 'robot_bridge',
+                        use_sim_time=False)),
+}
+BRIDGES = ('sim', *ROBOT_BRIDGES)

@@ -11,9 +11,9 @@ is. In lockstep mode the bridge holds cycle 0 until :meth:`start` has sent the t
 called /sim/start; scenario time 0 is then sim time ``START_S``. In realtime mode t = 0 is
 ``LEAD_S`` after the first ground-truth cycle seen once the node is ``armed``.
 Fault-injection kills (:class:`~nao_walk.scenario.graph.Graph`) act when the node sees their
-time pass (wall-time dependent by nature); /goal_pose is published once at t = 0.
-Goal events are published on /goal_pose (PoseStamped in their frame) when the runner sees their
-time pass, like kills (goal_walker then plans from the odometry of that moment).
+time pass (wall-time dependent by nature); /goal_pose is published once at t = 0; goal events
+go out on /goal_pose (PoseStamped in their frame) when their time passes, and goal_walker then
+drives /cmd_vel from /odom outside the lockstep (goal runs are not bit-reproducible).
 In: /sim/ground_truth/*, /walk/*, /odom, /plan and /goal_walker/progress into a :class:`~nao_walk.scenario.report.Recording` with
 scenario time [s].
 
@@ -94,6 +94,8 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
             self.pub_goal = self.create_publisher(PoseStamped, '/goal_pose', QoSProfile(
                 depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
             self.start_client = self.create_client(Trigger, wt.SIM_START)
+            self.pub_goal_event = self.create_publisher(PoseStamped, '/goal_pose',
+                                                        QoSProfile(depth=10))
             self.create_subscription(Odometry, wt.GT_TORSO, self._on_torso, reliable)
             self.create_subscription(Bool, wt.GT_FALLEN, self._on_fallen, reliable)
             self.create_subscription(PointStamped, wt.GT_COM,
@@ -104,12 +106,11 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
             self.create_subscription(JointState, wt.LIPM, self._on_lipm, best_effort)
             self.create_subscription(String, '/walk/gait_state', self._on_gait_state, best_effort)
             self.gait_states: list[list] = []
+            self.goal_active = False
             self.odom_pose: tuple[float, float, float] | None = None
-            self.pub_goal_event = self.create_publisher(PoseStamped, '/goal_pose',
-                                                        QoSProfile(depth=10))
-            self.create_subscription(Odometry, wt.ODOM, self._on_odom, reliable)
-            self.create_subscription(Path, wt.PLAN, self._on_plan, reliable)
-            self.create_subscription(DiagnosticStatus, wt.GOAL_PROGRESS,
+            self.create_subscription(Odometry, '/odom', self._on_odom, reliable)
+            self.create_subscription(Path, '/plan', self._on_plan, reliable)
+            self.create_subscription(DiagnosticStatus, '/goal_walker/progress',
                                      self._on_goal_progress, reliable)
 
         def schedule(self, t0_ns: int) -> None:
@@ -196,22 +197,6 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
             if not self.rec.goal_states or self.rec.goal_states[-1][1] != msg.message:
                 self.rec.goal_states.append((max(self.t, 0.0), msg.message))
 
-        def _send_goal(self, ev: Event, t: float) -> None:
-            g = ev.goal
-            msg = PoseStamped()
-            msg.header.frame_id = g.frame
-            msg.header.stamp = self.get_clock().now().to_msg()
-            msg.pose.position.x, msg.pose.position.y = g.x_m, g.y_m
-            msg.pose.orientation.z = math.sin(g.yaw_rad / 2)
-            msg.pose.orientation.w = math.cos(g.yaw_rad / 2)
-            self.pub_goal_event.publish(msg)
-            torso = self.rec.torso[-1] if self.rec.torso else None
-            self.rec.goals.append(GoalRecord(
-                t, g.x_m, g.y_m, g.yaw_rad, g.frame,
-                (torso[1], torso[2], torso[4]) if torso else None, self.odom_pose))
-            print(f'goal at t = {t:.2f} s: ({g.x_m:g}, {g.y_m:g}, {g.yaw_rad:g}) in {g.frame}',
-                  flush=True)
-
         def _on_fallen(self, msg) -> None:
             # std_msgs/Bool has no stamp: it belongs to the latest torso cycle (same publish cycle)
             self.fallen = self.fallen or bool(msg.data)
@@ -257,7 +242,7 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
             self._last_progress, self._progress_xy = t, (x, y)
 
         def _record_cmd(self) -> None:
-            if self.t0_ns is None or self.done:
+            if self.t0_ns is None or self.done or self.goal_active:
                 return
             self.rec.cmd.append((self.t, self.cmd.vx_mps, self.cmd.vy_mps, self.cmd.wz_radps))
 
@@ -272,10 +257,28 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
             g.pose.orientation.w = math.cos(scenario.goal_pose[2] / 2)
             self.pub_goal.publish(g)
 
+        def _send_goal(self, ev: Event, t: float) -> None:
+            g = ev.goal
+            msg = PoseStamped()
+            msg.header.frame_id = g.frame
+            msg.header.stamp = self.get_clock().now().to_msg()
+            msg.pose.position.x, msg.pose.position.y = g.x_m, g.y_m
+            msg.pose.orientation.z = math.sin(g.yaw_rad / 2)
+            msg.pose.orientation.w = math.cos(g.yaw_rad / 2)
+            self.pub_goal_event.publish(msg)
+            self.goal_active = True
+            torso = self.rec.torso[-1] if self.rec.torso else None
+            self.rec.goals.append(GoalRecord(
+                t, g.x_m, g.y_m, g.yaw_rad, g.frame,
+                (torso[1], torso[2], torso[4]) if torso else None, self.odom_pose))
+            print(f'goal at t = {t:.2f} s: ({g.x_m:g}, {g.y_m:g}, {g.yaw_rad:g}) in {g.frame}',
+                  flush=True)
+
         def _execute(self, ev: Event, t: float) -> None:
             """Note an event as its time passes (the graph acts on the scheduled copy)."""
             entry = {'t_s': round(t, 4), 'planned_t_s': ev.t_s, 'kind': ev.kind}
             if ev.kind in ('cmd_vel', 'stop'):
+                self.goal_active = False
                 self.cmd = ev.cmd_vel if ev.kind == 'cmd_vel' else CmdVel()
                 entry['cmd_vel'] = [self.cmd.vx_mps, self.cmd.vy_mps, self.cmd.wz_radps]
                 self._record_cmd()
