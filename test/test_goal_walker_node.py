@@ -152,6 +152,13 @@ def test_plans_publishes_plan_and_walks_to_the_goal(h):
     assert h.pose.distance(Pose2D(0.4, 0.2, 0.5)) < 0.05
     assert abs(wrap_angle(h.pose.yaw - 0.5)) < 0.1
     assert float(h.value('distance_m')) < 0.05
+    # the same node takes the next goal after an arrival and ends it with a cancel (an abort
+    # logs at another severity than the arrival did)
+    h.goal(1.0, 0.0, 0.0)
+    assert h.spin_until(lambda: h.state() == 'walking', 5.0)
+    fut = h.cancel.call_async(Trigger.Request())
+    assert h.spin_until(fut.done, 5.0) and fut.result().success
+    assert h.spin_until(lambda: h.state() == 'aborted' and h.stops == 2, 5.0)
 
 
 def test_base_footprint_goal_is_relative_to_the_robot_and_replans(h):

@@ -137,8 +137,11 @@ class GoalWalkerNode(Node):
         if self.follower is not None and self.follower.state == FollowState.WALKING:
             self.follower.abort(reason)
         self.state, self.reason = state, reason
-        log = self.get_logger().info if state == FollowState.ARRIVED else self.get_logger().warning
-        log(f'goal {state.value}: {reason}')
+        # one call site per severity: rclpy refuses a severity change at the same call site
+        if state == FollowState.ARRIVED:
+            self.get_logger().info(f'goal {state.value}: {reason}')
+        else:
+            self.get_logger().warning(f'goal {state.value}: {reason}')
         if zero:
             self._publish_twist(0.0, 0.0, 0.0)
         if stop_walk and self.cfg.walker.stop_on_arrival:
