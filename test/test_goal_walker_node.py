@@ -19,7 +19,8 @@ from std_srvs.srv import Trigger
 
 from nao_walk.nodes.goal_walker_node import GoalWalkerNode
 from nao_walk.scenario.graph import pick_domain_id
-from nao_walk.planning.pose2d import Pose2D, wrap_angle, yaw_from_quaternion
+from nao_walk.description.transforms import yaw_of_quaternion_wxyz
+from nao_walk.planning.pose2d import Pose2D, wrap_angle
 
 QOS = QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE)
 SPEEDUP = 4.0    # odometry time runs this much faster than the wall clock (shorter tests)
@@ -139,7 +140,7 @@ def test_plans_publishes_plan_and_walks_to_the_goal(h):
     last = path.poses[-1].pose
     assert (last.position.x, last.position.y) == pytest.approx((0.4, 0.2), abs=1e-9)
     o = last.orientation
-    assert yaw_from_quaternion(o.x, o.y, o.z, o.w) == pytest.approx(0.5, abs=1e-9)
+    assert yaw_of_quaternion_wxyz((o.w, o.x, o.y, o.z)) == pytest.approx(0.5, abs=1e-9)
     first = path.poses[0].pose.position
     assert math.hypot(first.x - h.pose.x, first.y - h.pose.y) < 0.05
     assert h.spin_until(lambda: h.state() == 'walking', 2.0) and h.value('plan')
@@ -151,6 +152,13 @@ def test_plans_publishes_plan_and_walks_to_the_goal(h):
     assert h.pose.distance(Pose2D(0.4, 0.2, 0.5)) < 0.05
     assert abs(wrap_angle(h.pose.yaw - 0.5)) < 0.1
     assert float(h.value('distance_m')) < 0.05
+    # the same node takes the next goal after an arrival and ends it with a cancel (an abort
+    # logs at another severity than the arrival did)
+    h.goal(1.0, 0.0, 0.0)
+    assert h.spin_until(lambda: h.state() == 'walking', 5.0)
+    fut = h.cancel.call_async(Trigger.Request())
+    assert h.spin_until(fut.done, 5.0) and fut.result().success
+    assert h.spin_until(lambda: h.state() == 'aborted' and h.stops == 2, 5.0)
 
 
 def test_base_footprint_goal_is_relative_to_the_robot_and_replans(h):

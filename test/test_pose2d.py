@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from nao_walk.planning.pose2d import Pose2D, mod_two_pi, wrap_angle, yaw_from_quaternion
+from nao_walk.planning.pose2d import Pose2D, mod_two_pi, wrap_angle
 
 
 def test_wrap_and_mod():
@@ -26,6 +26,6 @@ def test_compose_quarter_turn():
     assert (c.x, c.y, c.yaw) == pytest.approx((1.0, 1.0, math.pi / 2), abs=1e-12)
 
 
-def test_yaw_from_quaternion():
-    assert yaw_from_quaternion(0, 0, math.sin(0.4), math.cos(0.4)) == pytest.approx(0.8)
+def test_finite():
+    assert Pose2D(1.0, 2.0, 3.0).is_finite()
     assert not Pose2D(float('nan'), 0, 0).is_finite()

@@ -38,6 +38,11 @@ IK_COM_ERROR = '/walk/ik_com_error'
 IK_REACHABLE = '/walk/ik_reachable'
 CMD_VEL = '/cmd_vel'
 CMD_VEL_STAMPED = '/cmd_vel_stamped'
+# goal walking (goal_walker)
+GOAL_POSE = '/goal_pose'
+PLAN = '/plan'
+GOAL_PROGRESS = '/goal_walker/progress'
+GOAL_CANCEL = '/goal_walker/cancel'     # service (std_srvs/Trigger)
 # services (std_srvs/Trigger) of walking_engine
 WALK_START = '/walk/start'
 WALK_STOP = '/walk/stop'
@@ -69,6 +74,9 @@ TOPIC_TYPES: dict[str, str] = {
     IK_REACHABLE: 'std_msgs/msg/Bool',
     CMD_VEL: 'geometry_msgs/msg/Twist',
     CMD_VEL_STAMPED: 'geometry_msgs/msg/TwistStamped',
+    GOAL_POSE: 'geometry_msgs/msg/PoseStamped',
+    PLAN: 'nav_msgs/msg/Path',
+    GOAL_PROGRESS: 'diagnostic_msgs/msg/DiagnosticStatus',
 }
 
 # /walk/support_foot and the records' support fields

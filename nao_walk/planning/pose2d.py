@@ -47,7 +47,3 @@ class Pose2D:
         """Euclidean distance of the positions [m]."""
         return math.hypot(other.x - self.x, other.y - self.y)
 
-
-def yaw_from_quaternion(x: float, y: float, z: float, w: float) -> float:
-    """Yaw [rad] of a unit quaternion (geometry_msgs order x, y, z, w)."""
-    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))

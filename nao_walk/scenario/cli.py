@@ -85,6 +85,9 @@ def _ready(node: Node, graph: Graph, held: bool) -> str | None:
     for topic in ('/joint_states', '/walk/com_state', '/walk/lipm', '/walk/targets'):
         if 'state_estimator' in graph.procs and node.count_subscribers(topic) < 1:
             return f'a subscriber of {topic}'
+    if 'goal_walker' in graph.procs and (node.pub_goal_event.get_subscription_count() < 1
+                                         or node.count_subscribers('/odom') < 2):
+        return 'goal_walker matching /goal_pose and /odom'
     if 'nao_logger' in graph.procs and node.count_subscribers('/sim/ground_truth/torso') < 2:
         return 'nao_logger subscriptions'
     if 'kinematics' in graph.procs and node.count_publishers('/joint_commands') < 1:

@@ -31,7 +31,7 @@ Scenario YAML (``config/scenarios/<name>.yaml`` or any path)::
       - {t_s: 3.0, goal: {x_m: 1.5, y_m: 0.5, yaw_rad: 1.57, frame: base_footprint}}
                                     # a PoseStamped on /goal_pose for goal_walker; frame odom
                                     # (default) or base_footprint (relative to the robot then);
-                                    # the runner sends no /cmd_vel until the next cmd_vel/stop
+                                    # sent when the runner sees its time pass (like kill)
 
 Push direction: a name = where the robot is pushed to, in its heading frame (yaw of the torso at
 the push; x forward, y left): ``lateral_left`` +y, ``lateral_right`` -y, ``forward`` +x,
