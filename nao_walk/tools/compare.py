@@ -26,6 +26,7 @@ battery (1 seed, one speed, one push) for tests.
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import sys
 import time
