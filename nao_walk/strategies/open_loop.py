@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from nao_walk.lipm.pendulum_model import (GaitCommand, PendulumModel, PendulumModelParams,
+from nao_walk.lipm.pendulum_model import (FootLoad, GaitCommand, PendulumModel, PendulumModelParams,
                                           PendulumOutput)
 from nao_walk.lipm.phase import ComState, LipmParams, Side
 
@@ -37,8 +37,9 @@ class OpenLoopModel:
         self.inner.reset(side)
 
     def update(self, t: float, com: ComState | None, com_side: Side | None,
-               command: GaitCommand) -> PendulumOutput:
-        """One cycle; ``com`` only tells whether the estimator is alive (see module docstring).
+               command: GaitCommand, load: FootLoad | None = None) -> PendulumOutput:
+        """One cycle; ``com`` only tells whether the estimator is alive (see module docstring);
+        ``load`` (a measurement) is not used.
         While idle the measurement passes through (standing and starting use it)."""
         if self.inner.phase is None:
             out = self.inner.update(t, com, com_side, command)

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from nao_walk.description.params import config_defaults
-from nao_walk.lipm.pendulum_model import (GaitCommand, GaitMode, PendulumOutput, inverse_step)
+from nao_walk.lipm.pendulum_model import (FootLoad, GaitCommand, GaitMode, PendulumOutput, inverse_step)
 from nao_walk.lipm.phase import (ComState, LipmParams, PendulumPhase, Side, Status, Step,
                                  StepCommand, commanded_step, to_next_frame)
 from nao_walk.preview import PreviewController, PreviewParams, ZmpPlan, preview_gains
@@ -203,8 +203,9 @@ class PreviewWalkingModel:
         self.ctl.reset(np.vstack([c, v, acc]))
 
     def update(self, t: float, com: ComState | None, com_side: Side | None,
-               command: GaitCommand) -> PendulumOutput:
-        """One cycle at node time ``t`` [s] (module docstring)."""
+               command: GaitCommand, load: FootLoad | None = None) -> PendulumOutput:
+        """One cycle at node time ``t`` [s] (module docstring). ``load`` is ignored: the
+        preview's step timing is fixed."""
         dt = 0.0 if self._t_prev is None or not math.isfinite(t) \
             else min(max(t - self._t_prev, 0.0), 0.1)
         self._t_prev = t if math.isfinite(t) else self._t_prev

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from typing import Any, Protocol, runtime_checkable
 
-from nao_walk.lipm.pendulum_model import GaitCommand, PendulumOutput
+from nao_walk.lipm.pendulum_model import FootLoad, GaitCommand, PendulumOutput
 from nao_walk.lipm.phase import ComState, Side
 
 
@@ -26,4 +26,4 @@ class WalkingModel(Protocol):
     def reset(self, side: Side = Side.LEFT) -> None: ...
 
     def update(self, t: float, com: ComState | None, com_side: Side | None,
-               command: GaitCommand) -> PendulumOutput: ...
+               command: GaitCommand, load: FootLoad | None = None) -> PendulumOutput: ...

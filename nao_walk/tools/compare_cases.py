@@ -179,5 +179,7 @@ TIMING_KEYS = ('compute_model_us', 'compute_cycle_us', 'wall_s')
 
 
 def deterministic(res: dict) -> dict:
-    """The result without its machine-dependent timing fields."""
-    return {k: v for k, v in res.items() if k not in TIMING_KEYS}
+    """The result without its machine-dependent timing fields, NaN as None (NaN != NaN, so
+    equal results with an undefined figure would otherwise compare unequal)."""
+    return {k: None if isinstance(v, float) and math.isnan(v) else v
+            for k, v in res.items() if k not in TIMING_KEYS}
