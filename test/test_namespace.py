@@ -74,11 +74,15 @@ def test_controller_nodes_run_in_a_namespace(tmp_path, executables):
     try:
         counts = SEPARATE if executables == NODES else COMPOSED
         expected = {NS + t: c for t, c in counts.items()}
+        def names() -> set[str]:
+            return {f'{ns_}/{n}'.replace('//', '/') for n, ns_ in node.get_node_names_and_namespaces()}
+
+        # node names are discovered separately from (and sometimes after) their endpoints
         assert spin_until(lambda: all(node.count_publishers(t) >= p and node.count_subscribers(t) >= s
                                       for t, (p, s) in expected.items())
-                          and start.service_is_ready(), 120.0), 'nodes not up below /nao1'
-        assert {f'{NS}/{n}' for n in NODES} <= {
-            f'{ns_}/{n}'.replace('//', '/') for n, ns_ in node.get_node_names_and_namespaces()}
+                          and start.service_is_ready()
+                          and {f'{NS}/{n}' for n in NODES} <= names(), 120.0), \
+            f'nodes not up below /nao1: {sorted(names())}'
         # every topic and service of our nodes is below /nao1 (another test's graph may share
         # the domain: look at our nodes only); /rosout and /parameter_events are global
         for name in NODES:
