@@ -54,7 +54,7 @@ def recorded(tmp_path, request):
     try:
         # a loaded machine slows the lockstep down but never makes the bridge step unanswered
         g.bring_up(90.0, 'lockstep_timeout_s:=5.0', before_bridge=lambda: g.call('/walk/start'),
-                   composed=request.param)
+                   composed=request.param, hold=True)
         assert g.spin_sim(WALK_S, timeout_s=600.0), g.tails()
         yield g, sensors, states
     finally:

@@ -95,7 +95,8 @@ class WalkingGraph:
         self.pub_cmd_vel = n.create_publisher(Twist, '/cmd_vel', QOS)
         self.pub_push = n.create_publisher(WrenchStamped, '/sim/push', QOS)
         self.srv = {name: n.create_client(Trigger, name)
-                    for name in ('/walk/start', '/walk/stop', '/walk/reset', '/sim/reset')}
+                    for name in ('/walk/start', '/walk/stop', '/walk/reset', '/sim/reset',
+                                 '/sim/start')}
 
     # -------------------------------------------------------------------- recording
     def _on_joints(self, msg: JointState) -> None:
@@ -154,11 +155,13 @@ class WalkingGraph:
         return self.procs[name].poll() is None
 
     def bring_up(self, discovery_timeout_s: float = 90.0, *bridge_params: str,
-                 before_bridge=None, composed: bool = False) -> None:
+                 before_bridge=None, composed: bool = False, hold: bool = False) -> None:
         """Start the four controller nodes (``composed``: as one walking_controller process),
         wait until the test node sees their endpoints (a loaded 2-core machine needs ~40 s to
         start them), call ``before_bridge()``, then start the bridge (it waits for the
-        controller itself) and wait for the first /walk/lipm."""
+        controller itself) and wait for the first /walk/lipm. ``hold``: the bridge holds cycle 0
+        until every subscription of the test node on the sensors and /joint_commands is matched,
+        then /sim/start releases it (so a recorder sees the graph's first cycle)."""
         for name in ('walking_controller',) if composed else CONTROLLERS:
             self.start(name, 'use_sim_time:=true')
         n = self.node
@@ -180,7 +183,23 @@ class WalkingGraph:
             raise GraphError('controller nodes not discovered\n' + self.tails())
         if before_bridge is not None:
             before_bridge()
-        self.start('sim_bridge', 'startup_wait_s:=10.0', *bridge_params)
+        self.start('sim_bridge', 'startup_wait_s:=10.0', *bridge_params,
+                   *(('start_on_request:=true',) if hold else ()))
+        if hold:
+            watched = ('/joint_states', '/imu', '/fsr', '/joint_commands')
+
+            def recorder_matched() -> bool:
+                return (self.srv['/sim/start'].service_is_ready()
+                        and all(s.get_publisher_count() > 0 for s in n.subscriptions
+                                if s.topic_name in watched))
+            if not self.spin_until(recorder_matched, discovery_timeout_s):
+                raise GraphError('the bridge\'s sensors never matched the recorder\n' + self.tails())
+            # discovery is not matching: give every reader/writer pair of the chain a moment
+            # (as nao_scenario does), so the first cycles are answered too
+            self.spin_until(lambda: False, 2.0)
+            res = self.call('/sim/start', 30.0)
+            if res is None or not res.success:
+                raise GraphError(f'/sim/start failed: {res}\n' + self.tails())
         if not self.spin_until(lambda: self.lipm and self.gait and self.clock, discovery_timeout_s):
             raise GraphError('no /walk/lipm from the running graph\n' + self.tails())
 
