@@ -28,6 +28,12 @@ lipm_model:
   # tracks 0.2 m/s but drifts backwards and falls in place
   lateral_y0_gain_s: 0.035      # |x_0,y| = lipm.lateral_y0_m + gain * |v_x|: 0.042 m at 0.2 m/s
   lateral_y0_max_m: 0.048
+  # phase duration as a parameter (> 0): |x_0,y| = D / (2 cosh(k T / 2)) for the nominal phase
+  # T = max(phase_duration_s - phase_shorten_s_per_mps |v_x|, phase_duration_min_s);
+  # 0 = the lateral_y0 rule above (0.048 m gives a 0.09 s phase), bounded by the minimum too
+  phase_duration_s: 0.0
+  phase_shorten_s_per_mps: 0.0
+  phase_duration_min_s: 0.2
   final_step_max_m: 0.02        # stopping: plan the last phase once the planned |s_x| is below this
   final_timeout_phases: 2.0     # last phase longer than this x nominal phase: stand anyway
   # thesis 8.4 alternative x update (fit of the last positions, origin fixed) instead of eq. 5.15

@@ -407,7 +407,9 @@ def test_final_phase_timeout_stands_anyway():
 
 # --- options and helpers ------------------------------------------------------------------------
 
-@pytest.mark.parametrize('name', ['lateral_y0_gain_s', 'lateral_y0_max_m', 'final_step_max_m',
+@pytest.mark.parametrize('name', ['lateral_y0_gain_s', 'lateral_y0_max_m', 'phase_duration_s',
+                                  'phase_shorten_s_per_mps', 'phase_duration_min_s',
+                                  'final_step_max_m',
                                   'final_timeout_phases', 'alternative_speed_gain',
                                   'open_loop_after_s'])
 @pytest.mark.parametrize('value', [-1e-3, math.nan, math.inf])
@@ -426,11 +428,46 @@ def test_params_window_and_error_type():
 
 
 def test_planning_params_grow_lateral_amplitude_with_speed():
-    m = PendulumModel(options=PendulumModelParams(lateral_y0_gain_s=0.035, lateral_y0_max_m=0.048))
+    m = PendulumModel(options=PendulumModelParams(lateral_y0_gain_s=0.035, lateral_y0_max_m=0.048,
+                                                  phase_duration_s=0.0, phase_duration_min_s=0.0))
     assert m.planning_params(StepCommand(0.0)) is m.lp
     assert m.planning_params(StepCommand(0.2)).lateral_y0_m == pytest.approx(0.042, abs=1e-9)
     assert m.planning_params(StepCommand(-0.2)).lateral_y0_m == pytest.approx(0.042, abs=1e-9)
     assert m.planning_params(StepCommand(1.0)).lateral_y0_m == pytest.approx(0.048, abs=1e-9)
+
+
+def test_lateral_rule_never_makes_the_phase_shorter_than_the_bound():
+    # 0.035 + 0.035 * 0.4 = 0.049 m alone would give a 0.09 s phase
+    m = PendulumModel(options=PendulumModelParams(lateral_y0_gain_s=0.035, lateral_y0_max_m=0.048,
+                                                  phase_duration_s=0.0, phase_duration_min_s=0.2))
+    assert m.planning_params(StepCommand(0.4)).nominal_phase_s == pytest.approx(0.2, abs=1e-4)
+    assert m.planning_params(StepCommand(0.0)).nominal_phase_s == pytest.approx(
+        LP.nominal_phase_s, abs=1e-9)
+
+
+@pytest.mark.parametrize('phase_s, shorten, vx, expected', [
+    (0.25, 0.0, 0.0, 0.25), (0.25, 0.0, 0.4, 0.25), (0.3, 0.2, 0.4, 0.22), (0.3, 0.2, -0.4, 0.22),
+    (0.3, 1.0, 0.4, 0.2)])
+def test_phase_duration_is_a_parameter_shortened_with_speed_to_the_bound(phase_s, shorten, vx,
+                                                                          expected):
+    m = PendulumModel(options=PendulumModelParams(phase_duration_s=phase_s,
+                                                  phase_shorten_s_per_mps=shorten,
+                                                  phase_duration_min_s=0.2))
+    lp = m.planning_params(StepCommand(vx))
+    # |y0| is kept to 10 um (the planning parameters are cached per value): 0.1 ms of phase
+    assert lp.nominal_phase_s == pytest.approx(expected, abs=1e-4)
+    # the commanded step follows the phase: s_x = v T
+    step = lipm.commanded_step(lp, Side.LEFT, StepCommand(vx))
+    assert step.x == pytest.approx(vx * expected, abs=1e-4)
+
+
+def test_walk_with_a_set_phase_duration_switches_at_that_period():
+    m = PendulumModel(options=PendulumModelParams(phase_duration_s=0.24))
+    plant = IdealPlant(START_LEFT)
+    log = _run(m, plant, 400, lambda n, p, o: _cmd(other=p.other))
+    sw = [n for n, (o, _, _) in enumerate(log) if o.switched]
+    intervals = np.diff(sw[1:]) * DT
+    assert abs(intervals.mean() - 0.24) < 0.01
 
 
 @pytest.mark.parametrize('step', [Step(0.0, -0.1, 0.0), Step(0.03, 0.1, 0.2),

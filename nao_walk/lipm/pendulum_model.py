@@ -63,6 +63,11 @@ class PendulumModelParams:
     # at most lateral_y0_max_m
     lateral_y0_gain_s: float
     lateral_y0_max_m: float
+    # the phase duration as a parameter: > 0 sets |x_0,y| from the wanted phase (eq. 8.7 for
+    # symmetric steps) instead of the lateral_y0 rule; it shortens with speed down to the bound
+    phase_duration_s: float
+    phase_shorten_s_per_mps: float  # phase_duration_s - this * |v_x| [s per m/s]
+    phase_duration_min_s: float  # no rule makes the nominal phase shorter than this [s]
     final_step_max_m: float  # stop only once the planned |s_x| is below this
     final_timeout_phases: float  # final phase longer than this x nominal: stand anyway
     alternative_x: bool  # thesis 8.4 x update instead of eq. 5.15
@@ -77,7 +82,8 @@ class PendulumModelParams:
     max_overtime_s: float      # past t_e without load transfer this long: switch anyway
 
     def __post_init__(self) -> None:
-        for name in ('lateral_y0_gain_s', 'lateral_y0_max_m', 'final_step_max_m',
+        for name in ('lateral_y0_gain_s', 'lateral_y0_max_m', 'phase_duration_s',
+                     'phase_shorten_s_per_mps', 'phase_duration_min_s', 'final_step_max_m',
                      'final_timeout_phases', 'alternative_speed_gain', 'open_loop_after_s',
                      'load_share_min', 'load_force_min_n', 'min_phase_fraction',
                      'max_overtime_s'):
@@ -219,10 +225,34 @@ class PendulumModel:
                               measured=meas if meas is not None else rest, elapsed_s=0.0,
                               closed_loop=meas is not None)
 
+    def phase_duration(self, vx: float) -> float:
+        """Nominal phase duration [s] for a forward command ``vx`` [m/s]:
+        ``max(phase_duration_s - phase_shorten_s_per_mps |vx|, phase_duration_min_s)``
+        (NaN when ``phase_duration_s`` is 0: the lateral_y0 rule sets the phase)."""
+        o = self.opt
+        if o.phase_duration_s <= 0:
+            return math.nan
+        return max(o.phase_duration_s - o.phase_shorten_s_per_mps * abs(vx),
+                   o.phase_duration_min_s)
+
+    def lateral_y0_for_phase(self, phase_s: float) -> float:
+        """|x_0,y| [m] whose symmetric phase (eq. 8.7 with y0 = -y0_bar, a = -D) lasts
+        ``phase_s`` [s]: ``|y0| = D / (2 cosh(k T / 2))``."""
+        return self.lp.foot_separation_m / (2.0 * math.cosh(self.lp.k * 0.5 * phase_s))
+
     def planning_params(self, cmd: StepCommand) -> LipmParams:
-        """Pendulum parameters for a command (speed-dependent lateral amplitude)."""
-        y0 = min(self.lp.lateral_y0_m + self.opt.lateral_y0_gain_s * abs(cmd.vx),
-                 max(self.opt.lateral_y0_max_m, self.lp.lateral_y0_m))
+        """Pendulum parameters for a command: the lateral amplitude from the phase duration
+        (or, with ``phase_duration_s`` 0, growing with speed), never giving a nominal phase
+        shorter than ``phase_duration_min_s``."""
+        phase = self.phase_duration(cmd.vx)
+        if math.isfinite(phase):
+            y0 = self.lateral_y0_for_phase(phase)
+        else:
+            y0 = min(self.lp.lateral_y0_m + self.opt.lateral_y0_gain_s * abs(cmd.vx),
+                     max(self.opt.lateral_y0_max_m, self.lp.lateral_y0_m))
+        if self.opt.phase_duration_min_s > 0:
+            y0 = min(y0, self.lateral_y0_for_phase(self.opt.phase_duration_min_s))
+        y0 = max(y0, 1.001 * self.lp.min_lateral_y0_m)
         if y0 == self.lp.lateral_y0_m:
             return self.lp
         key = round(y0, 5)
