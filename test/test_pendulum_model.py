@@ -446,7 +446,7 @@ def test_lateral_rule_never_makes_the_phase_shorter_than_the_bound():
 
 
 @pytest.mark.parametrize('phase_s, shorten, vx, expected', [
-    (0.25, 0.0, 0.0, 0.25), (0.25, 0.0, 0.4, 0.25), (0.3, 0.2, 0.4, 0.22), (0.3, 0.2, -0.4, 0.22),
+    (0.25, 0.0, 0.0, 0.25), (0.25, 0.0, 0.4, 0.25), (0.3, 0.2, 0.4, 0.22), (0.3, 0.2, -0.3, 0.24),
     (0.3, 1.0, 0.4, 0.2)])
 def test_phase_duration_is_a_parameter_shortened_with_speed_to_the_bound(phase_s, shorten, vx,
                                                                           expected):
