@@ -109,12 +109,23 @@ def _ramp_s(config: WalkConfig, case: Case) -> float:
     return max(ramps) + 1.0
 
 
+def lift_speed_limits(config: WalkConfig, case: Case) -> WalkConfig:
+    """``config`` with the engine's speed limits raised to the case's command where they are
+    below it (a case asks how a speed walks; the clamp would test a slower one)."""
+    g = config.gait
+    lifted = replace(g, max_forward_speed_mps=max(g.max_forward_speed_mps, case.vx_mps),
+                     max_backward_speed_mps=max(g.max_backward_speed_mps, -case.vx_mps),
+                     max_side_speed_mps=max(g.max_side_speed_mps, abs(case.vy_mps)),
+                     max_yaw_rate_radps=max(g.max_yaw_rate_radps, abs(case.wz_radps)))
+    return config if lifted == g else replace(config, gait=lifted)
+
+
 def run_case(overrides: Overrides, case: Case) -> dict[str, float]:
     """Metrics of one case with ``overrides`` ({section: {key: value}} of config/walk.yaml,
     read through :meth:`WalkConfig.load`, so unknown keys raise) — see the module docstring."""
     case.check()
     c0 = time.process_time()
-    config = WalkConfig.load({s: dict(v) for s, v in overrides.items()})
+    config = lift_speed_limits(WalkConfig.load({s: dict(v) for s, v in overrides.items()}), case)
     sim = SimRobot(replace(SimConfig.load(), noise_seed=int(case.seed)))
     ctl = WalkController(config)
     dt = sim.config.dcm_cycle_s

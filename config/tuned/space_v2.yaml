@@ -1,0 +1,13 @@
+# tuner space for walking v2 (bench/tune.py --space config/tuned/space_v2.yaml)
+lipm_model.phase_duration_s: [0.2, 0.32]
+lipm_model.phase_shorten_s_per_mps: [0.0, 0.2]
+lipm.origin_x_min_m: [-0.03, 0.0]
+lipm.origin_x_max_m: [0.02, 0.07]
+swing.step_height_m: [0.015, 0.04]
+swing.lead_s: [0.0, 0.05]
+speed.kp_rad_per_mps: [0.0, 0.4]
+speed.ki_rad_per_m: [0.0, 1.5]
+speed.max_pitch_rad: [0.03, 0.15]
+gait.accel_x_mps2: [0.1, 0.5]
+gait.com_lean_s: [0.0, 0.05]
+balance.ankle_pitch_gain_s: [0.0, 0.08]
