@@ -4,7 +4,9 @@ import math
 import pytest
 
 from nao_walk.controller.walk_config import WalkConfigError
-from nao_walk.tuning.cases import METRICS, Case, CaseError, Push, run_case, run_cases
+from nao_walk.controller.walk_config import WalkConfig
+from nao_walk.tuning.cases import (METRICS, Case, CaseError, Push, lift_speed_limits, run_case,
+                                 run_cases)
 
 SHORT = Case(seed=0, vx_mps=0.2, duration_s=3.0, walk_from_s=1.0,
              push=Push('left', 0.5, after_s=2.0, phase=0.5))
@@ -59,3 +61,16 @@ def test_overrides_go_through_the_strict_loader():
 def test_bad_cases_raise(case):
     with pytest.raises(CaseError):
         run_case({}, case)
+
+
+def test_speed_limits_are_lifted_to_the_case_command_only_where_below_it():
+    shipped = WalkConfig.load({'gait': {'max_forward_speed_mps': 0.2, 'max_backward_speed_mps': 0.05,
+                                        'max_side_speed_mps': 0.15, 'max_yaw_rate_radps': 0.6}})
+    fast = lift_speed_limits(shipped, Case(vx_mps=0.4, vy_mps=-0.2, wz_radps=0.9))
+    assert fast.gait.max_forward_speed_mps == 0.4
+    assert fast.gait.max_side_speed_mps == 0.2
+    assert fast.gait.max_yaw_rate_radps == 0.9
+    assert fast.gait.max_backward_speed_mps == 0.05
+    back = lift_speed_limits(shipped, Case(vx_mps=-0.15))
+    assert back.gait.max_backward_speed_mps == 0.15 and back.gait.max_forward_speed_mps == 0.2
+    assert lift_speed_limits(shipped, Case(vx_mps=0.1)) is shipped
