@@ -79,15 +79,23 @@ def step_count(phases: list[Phase]) -> int:
     return sum(1 for a, b in zip(phases, phases[1:]) if a.support != b.support)
 
 
+def phases_between(switches: list[float], support: int = 0) -> list[Phase]:
+    """The complete phases between consecutive support switch times [s] (side unknown: 0)."""
+    return [Phase(float(a), float(b), support) for a, b in zip(switches, switches[1:])]
+
+
 def phase_stats(phases: list[Phase], complete_only: bool = True) -> dict[str, float]:
-    """mean/std/min/max duration [s] (first and last phase dropped when ``complete_only``: they are cut)."""
+    """count and mean/std/median/min/max duration [s] of the phases (first and last dropped when
+    ``complete_only``: they are cut). The one phase statistic of the project: bag analysis and
+    the scenario report both use it."""
     use = phases[1:-1] if complete_only and len(phases) > 2 else phases
     d = np.array([p.duration for p in use], float)
     if not len(d):
-        return {'count': 0, 'mean_s': float('nan'), 'std_s': float('nan'), 'min_s': float('nan'),
-                'max_s': float('nan')}
+        nan = float('nan')
+        return {'count': 0, 'mean_s': nan, 'std_s': nan, 'median_s': nan, 'min_s': nan,
+                'max_s': nan}
     return {'count': int(len(d)), 'mean_s': float(d.mean()), 'std_s': float(d.std()),
-            'min_s': float(d.min()), 'max_s': float(d.max())}
+            'median_s': float(np.median(d)), 'min_s': float(d.min()), 'max_s': float(d.max())}
 
 
 def find_pushes(t: np.ndarray, force: np.ndarray, threshold_n: float = 1.0,

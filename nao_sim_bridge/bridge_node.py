@@ -89,6 +89,10 @@ class SimBridgeNode(Node):
         self.pub_joints = self.create_publisher(JointState, '/joint_states', reliable)
         self.pub_imu = self.create_publisher(Imu, '/imu', reliable)
         self.pub_fsr = self.create_publisher(JointState, '/fsr', reliable)
+        # ground truth is for recorders, which may lag on a loaded machine: a reliable writer
+        # keeps 10 s of it so a slow reader loses nothing (the control topics stay shallow)
+        reliable = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                              history=HistoryPolicy.KEEP_LAST)
         self.pub_gt = {
             'torso': self.create_publisher(Odometry, '/sim/ground_truth/torso', reliable),
             'com': self.create_publisher(PointStamped, '/sim/ground_truth/com', reliable),

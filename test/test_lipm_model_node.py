@@ -35,7 +35,7 @@ def command_msg(cmd: GaitCommand, stamp_ns: int) -> JointState:
                             other_x=o.x, other_y=o.y, other_yaw=o.theta,
                             final_allowed=cmd.final_allowed, model_support=int(cmd.support),
                             double_support=False, com_target_x=0.0, com_target_y=0.0,
-                            origin_x=0.0, origin_y=0.0)
+                            origin_x=0.0, origin_y=0.0, gait_reset=False)
     return GAIT.to_msg(rec, stamp_ns, 'l_sole')
 
 

@@ -46,10 +46,6 @@ def _run(path: Path, runs: Path) -> Path:
     return Path(proc.stdout.strip().splitlines()[-1])
 
 
-@pytest.mark.xfail(strict=False, reason=(
-    'since the one-way data flow no node waits for the previous cycle\'s feedback '
-    '(walk/gait_command); under load it can arrive after the next sensor cycle, and the run '
-    'then differs (seen in CI). Passed before that change; see the README known limits.'))
 def test_same_scenario_same_seed_gives_identical_ground_truth_under_load(tmp_path):
     path = tmp_path / 'repro.yaml'
     path.write_text(yaml.safe_dump(SCENARIO))
@@ -68,7 +64,11 @@ def test_same_scenario_same_seed_gives_identical_ground_truth_under_load(tmp_pat
     b = (loaded / 'ground_truth.csv').read_bytes()
     rows = a.count(b'\n')
     assert rows > 350                           # 4 s at 100 Hz, header included
-    assert a == b
+    if a != b:
+        la, lb = a.splitlines(), b.splitlines()
+        first = next(i for i, (x, y) in enumerate(zip(la + [b''], lb + [b''])) if x != y)
+        pytest.fail(f'runs differ from row {first} of {rows}:\n{la[first - 1:first + 1]}\n'
+                    f'{lb[first - 1:first + 1]}\nidle log: {idle}, loaded log: {loaded}')
     # and the robot did walk and was pushed: the run is not trivially identical
     summary = yaml.safe_load((idle / 'summary.json').read_text())
     assert summary['distance_m'] > 0.2 and summary['pushes'][0]['time_s'] == pytest.approx(2.0)

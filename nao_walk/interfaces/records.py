@@ -194,6 +194,8 @@ class GaitCommandRecord(Record):
     com_target_y: float = channel('m', 'CoM target of this cycle y')
     origin_x: float = channel('m', 'pendulum origin of this cycle x')
     origin_y: float = channel('m', 'pendulum origin of this cycle y')
+    gait_reset: bool = channel('1', 'the gait was reset (/walk/reset) in this cycle: the '
+                               'estimator restarts its filters from the sensors')
 
 
 @dataclass(frozen=True)

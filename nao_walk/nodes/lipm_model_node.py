@@ -14,10 +14,11 @@ sensor cycle it answers, frame = support sole).
 Inputs: walk/com_state (nav_msgs/Odometry from ``state_estimator``; frame_id = support sole)
 and walk/gait_command (:class:`GaitCommandRecord` from ``walking_engine``: idle / walk / stop,
 ramped velocity command, other sole's pose). The command is the engine's answer to the previous
-cycle; the model uses the newest one it has and never waits for it (the engine publishes it
-before the targets that lead to the next sensor cycle, and its subscription is created first,
-so in lockstep it is in). A CoM state whose previous cycle's command is missing is processed
-anyway and counted in ``stale_commands`` (logged). If no CoM state arrives for
+cycle. On sim time (lockstep) a CoM state whose previous cycle's command has not been received
+yet is held until it is (:class:`nao_walk.nodes.feedback_hold.FeedbackHold`: no timer, at most
+until the next CoM state), so a run does not depend on how DDS orders deliveries on a loaded
+machine; on wall time it runs at once with the newest command. A CoM state that ran without the
+previous cycle's command is counted in ``stale_commands`` (logged). If no CoM state arrives for
 ``lipm_model.open_loop_after_s`` while a phase runs, the model runs open loop on the node clock
 (100 Hz) and flags its output ``closed_loop = 0``; the engine stops after its
 ``gait.sensor_timeout_s``.
@@ -34,6 +35,7 @@ from nao_walk.lipm import ComState, GaitCommand, PendulumOutput, Side
 from nao_walk.nodes.record_convert import FRAME_SIDE, gait_command, lipm_record, sole_frame
 from nao_walk.description.names import DCM_CYCLE_S
 from nao_walk.interfaces.stamps import stamp_to_ns
+from nao_walk.nodes.feedback_hold import FeedbackHold
 from nao_walk.nodes.ros_io import CONTROL_QOS, declare_section, spin_node, walk_config_parameters
 from nao_walk.strategies import STRATEGIES, make_walking_model
 
@@ -45,11 +47,11 @@ class LipmModelNode(Node):
         self.strategy = self._strategy_parameter()
         self.model = self._make_model(cfg)
         self.command = GaitCommand()
-        self._command_ns: int | None = None     # stamp of the cycle the command answers
+        # sim time means lockstep: hold for the feedback; on wall time never wait for it
+        self._hold = FeedbackHold(hold=bool(self.get_parameter('use_sim_time').value))
         self._last_com_ns: int | None = None
         self.open_loop_after_s = cfg.model.open_loop_after_s
         self.rejected = 0
-        self.stale_commands = 0
         self._lipm = RecordCodec(LipmRecord)
         self._gait = RecordCodec(GaitCommandRecord)
         self.pub_lipm = self.create_publisher(JointState, wt.relative(wt.LIPM), CONTROL_QOS)
@@ -100,7 +102,12 @@ class LipmModelNode(Node):
         except RecordError as exc:
             self._reject(f'walk/gait_command: {exc}')
             return
-        self._command_ns = ns
+        self._hold.feedback(ns)
+
+    @property
+    def stale_commands(self) -> int:
+        """CoM states that ran without the previous cycle's command."""
+        return self._hold.counts.stale
 
     def on_com_state(self, msg: Odometry) -> None:
         side = FRAME_SIDE.get(msg.header.frame_id)
@@ -110,12 +117,15 @@ class LipmModelNode(Node):
             self._reject(f'walk/com_state (frame {msg.header.frame_id!r} or values)')
             return
         ns = stamp_to_ns(msg.header.stamp)
-        previous, self._last_com_ns = self._last_com_ns, ns
-        if previous is not None and self._command_ns is not None and self._command_ns < previous:
-            self.stale_commands += 1
+        self._last_com_ns = ns
+        self._hold.offer(ns, lambda fresh: self._run_cycle(ns, com, side, fresh))
+
+    def _run_cycle(self, ns: int, com: ComState, side: Side, fresh: bool) -> None:
+        if not fresh:
+            last = self._hold.feedback_ns
             self.get_logger().warning(
-                f'cycle {ns * 1e-9:.3f} s runs with the gait command of {self._command_ns * 1e-9:.3f}'
-                f' s (previous cycle {previous * 1e-9:.3f} s)', throttle_duration_sec=2.0)
+                f'cycle {ns * 1e-9:.3f} s runs with the gait command of '
+                f'{"none" if last is None else f"{last * 1e-9:.3f} s"}', throttle_duration_sec=2.0)
         self._run(ns, com, side)
 
     def _run(self, ns: int, com: ComState | None, side: Side | None) -> None:

@@ -67,16 +67,17 @@ def pendulum_output(rec: LipmRecord, stamp_ns: int) -> PendulumOutput:
 
 
 # --------------------------------------------------------------------------- /walk/gait_command
-def gait_command_record(cmd: GaitCommand, model_side: Side, targets: WalkTargets) -> GaitCommandRecord:
+def gait_command_record(cmd: GaitCommand, model_side: Side, targets: WalkTargets,
+                        gait_reset: bool = False) -> GaitCommandRecord:
     """The engine's command for the next cycle plus the facts of this cycle the estimator needs
-    (model support side, double support, CoM target, pendulum origin)."""
+    (model support side, double support, CoM target, pendulum origin, a gait reset)."""
     c, o = cmd.command, cmd.other_sole
     return GaitCommandRecord(
         mode=int(cmd.mode), vx=c.vx, vy=c.vy, wz=c.wz, support=int(cmd.support), other_x=o.x,
         other_y=o.y, other_yaw=o.theta, final_allowed=cmd.final_allowed,
         model_support=int(model_side), double_support=targets.double_support,
         com_target_x=targets.com[0], com_target_y=targets.com[1], origin_x=targets.origin[0],
-        origin_y=targets.origin[1])
+        origin_y=targets.origin[1], gait_reset=gait_reset)
 
 
 def gait_command(rec: GaitCommandRecord, stamp_ns: int) -> GaitCommand:
@@ -90,18 +91,20 @@ def gait_command(rec: GaitCommandRecord, stamp_ns: int) -> GaitCommand:
 
 @dataclass(frozen=True)
 class EstimatorHint:
-    """What the estimator takes from the previous cycle: the model's support side and the
-    CoM-filter prior origin (x, y) [m]."""
+    """What the estimator takes from the previous cycle: the model's support side, the
+    CoM-filter prior origin (x, y) [m] and whether the gait was reset (restart the filters)."""
 
     support: Side
     prior_origin: tuple[float, float]
+    gait_reset: bool = False
 
 
 def estimator_hint(rec: GaitCommandRecord) -> EstimatorHint:
     return EstimatorHint(_side(rec.model_support, 'model_support'),
                          filter_prior_origin(rec.double_support,
                                              (rec.com_target_x, rec.com_target_y),
-                                             (rec.origin_x, rec.origin_y)))
+                                             (rec.origin_x, rec.origin_y)),
+                         rec.gait_reset)
 
 
 # --------------------------------------------------------------------------- /walk/targets

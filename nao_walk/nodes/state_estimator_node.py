@@ -6,10 +6,12 @@ the double-support flag, CoM target and pendulum origin of the previous cycle). 
 model prior is the pendulum origin in single support and the CoM target in double support (the
 rule of :class:`nao_walk.controller.closed_loop.WalkController`). When all three sensor messages
 of a cycle are in, it runs :class:`nao_walk.estimation.state_estimation.StateEstimator` with the
-newest feedback it has -- it never waits for it: the engine publishes the feedback before the
-targets that lead to the next sensor cycle, and its subscription is created first, so in
-lockstep it is in. A cycle whose previous cycle's feedback is missing is counted in
-``stale_feedback`` (logged). It publishes, stamped with the sensor stamp:
+previous cycle's feedback. On sim time (lockstep) a complete cycle whose previous feedback has
+not been received yet is held until it is (:class:`nao_walk.nodes.feedback_hold.FeedbackHold`:
+no timer, at most until the next cycle), so a run does not depend on how DDS orders deliveries
+on a loaded machine; on wall time it runs at once with the newest feedback. A cycle that ran
+without the previous cycle's feedback is counted in ``stale_feedback`` (logged). It publishes,
+stamped with the sensor stamp:
 
 - /walk/com_state (nav_msgs/Odometry): header.frame_id = support sole ('l_sole'/'r_sole',
   its ground frame); pose.position = filtered CoM projection (x, y) and CoM height z [m];
@@ -40,6 +42,7 @@ from nao_walk.description.transforms import quaternion_wxyz_of_yaw
 from nao_walk.estimation.odometry import FootstepOdometry
 from nao_walk.description.robot_model import JOINT_NAMES
 from nao_walk.interfaces.stamps import stamp_to_ns, stamp_to_s
+from nao_walk.nodes.feedback_hold import FeedbackHold
 from nao_walk.nodes.ros_io import CONTROL_QOS, spin_node, walk_config_parameters
 from nao_walk.estimation.state_estimation import StateEstimator
 from nao_walk.description.names import FSR_NAMES
@@ -58,13 +61,12 @@ class StateEstimatorNode(Node):
                                         support_params=cfg.support)
         self.odometry = FootstepOdometry(cfg.lipm.foot_separation_m)
         self.hint: EstimatorHint | None = None     # from the previous cycle's gait command
-        self._hint_ns: int | None = None
-        self._last_ns: int | None = None
+        # sim time means lockstep: hold for the feedback; on wall time never wait for it
+        self._hold = FeedbackHold(hold=bool(self.get_parameter('use_sim_time').value))
         self._joint_index: dict[str, int] | None = None
         self._pending: dict[int, dict[str, object]] = {}
         self._gait = RecordCodec(GaitCommandRecord)
         self.rejected = 0
-        self.stale_feedback = 0
         rel = wt.relative
         self.pub_com = self.create_publisher(Odometry, rel(wt.COM_STATE), CONTROL_QOS)
         self.pub_support = self.create_publisher(Int8, rel(wt.SUPPORT_FOOT), CONTROL_QOS)
@@ -87,7 +89,7 @@ class StateEstimatorNode(Node):
             del self._pending[ns]
             for old in [k for k in self._pending if k < ns]:
                 del self._pending[old]     # incomplete older cycles: never completed
-            self._process(stamp, entry)
+            self._hold.offer(ns, lambda fresh: self._process(stamp, entry, fresh))
         elif len(self._pending) > 20:
             self._pending.pop(min(self._pending))
 
@@ -125,23 +127,31 @@ class StateEstimatorNode(Node):
         except RecordError as exc:
             self._reject(f'walk/gait_command: {exc}')
             return
-        self._hint_ns = ns
+        self._hold.feedback(ns)
+
+    @property
+    def stale_feedback(self) -> int:
+        """Cycles that ran without the previous cycle's feedback."""
+        return self._hold.counts.stale
 
     def _reject(self, why: str) -> None:
         self.rejected += 1
         self.get_logger().warning(f'rejected input: {why}', throttle_duration_sec=2.0)
 
     # ------------------------------------------------------------------ output
-    def _process(self, stamp, entry) -> None:
+    def _process(self, stamp, entry, fresh: bool) -> None:
         gyro, accel = entry['imu']
         t = stamp_to_s(stamp)
-        ns = stamp_to_ns(stamp)
-        previous, self._last_ns = self._last_ns, ns
-        if previous is not None and (self._hint_ns is None or self._hint_ns < previous):
-            self.stale_feedback += 1
+        if not fresh:
             self.get_logger().warning(f'cycle {t:.3f} s runs without the feedback of the previous '
-                                      f'cycle {previous * 1e-9:.3f} s', throttle_duration_sec=2.0)
+                                      'cycle', throttle_duration_sec=2.0)
         hint = self.hint
+        if hint is not None and hint.gait_reset and self._reset_ns != self._hold.feedback_ns:
+            # /walk/reset (after a fall and /sim/reset): the filters restart from the sensors;
+            # their state from before would make the standing robot read a tilt and a velocity
+            self._reset_ns = self._hold.feedback_ns
+            self.estimator.reset()
+            self.get_logger().info(f'gait reset at {t:.3f} s: estimator filters restarted')
         est = self.estimator.update(t, entry['q'], gyro, accel, entry['fsr'],
                                     hint.support if hint is not None else Side.LEFT,
                                     hint.prior_origin if hint is not None else None)
@@ -179,6 +189,7 @@ class StateEstimatorNode(Node):
         self.pub_odom.publish(odom)
 
     _last_other = None
+    _reset_ns: int | None = None
 
 
 def main(args=None) -> int:

@@ -66,6 +66,7 @@ class WalkingEngineNode(Node):
         self.sensor_timeout_s = cfg.gait.sensor_timeout_s
         self._last_state_t: float | None = None
         self._last_gait_state = None
+        self._gait_reset = False
         self._model_side = Side.LEFT             # support side of the last model output
         self._lipm = RecordCodec(LipmRecord)
         self._gait = RecordCodec(GaitCommandRecord)
@@ -89,6 +90,10 @@ class WalkingEngineNode(Node):
         self.create_timer(DCM_CYCLE_S, self._watchdog)   # node clock: follows /clock on sim time
 
     def _on_start(self, request, response):
+        if self.engine.state.value == 'fallen':
+            response.success = False
+            response.message = 'fallen: stand the robot up (/sim/reset in simulation), then /walk/reset'
+            return response
         self.engine.request_start()
         response.success, response.message = True, f'start requested in {self.engine.state.value}'
         return response
@@ -96,6 +101,7 @@ class WalkingEngineNode(Node):
     def _on_reset(self, request, response):
         self.engine.reset()
         self.fall.reset()
+        self._gait_reset = True         # told to the estimator with the next feedback
         response.success, response.message = True, 'gait reset to stand'
         return response
 
@@ -172,7 +178,9 @@ class WalkingEngineNode(Node):
     def _publish(self, ns: int, tg: WalkTargets) -> None:
         # feedback first (see the module docstring), then the sensor->command path
         frame = sole_frame(tg.support)
-        feedback = gait_command_record(self.engine.gait_command(), self._model_side, tg)
+        feedback = gait_command_record(self.engine.gait_command(), self._model_side, tg,
+                                       gait_reset=self._gait_reset)
+        self._gait_reset = False
         self.pub_command.publish(self._gait.to_msg(feedback, ns, sole_frame(self._model_side)))
         self.pub_targets.publish(self._targets.to_msg(targets_record(tg), ns, frame))
         self.pub_tilt.publish(Float64(data=float(tg.torso_pitch)))

@@ -33,6 +33,7 @@ from typing import Any, NamedTuple, Sequence
 
 import numpy as np
 
+from nao_logger import analyze
 from nao_walk.scenario.goal_report import GoalRecord, goal_results, plot_goal_paths
 
 CSV_HEADER = ('t_s', 'x_m', 'y_m', 'z_m', 'yaw_rad')
@@ -158,10 +159,11 @@ def phase_switches(lipm: Sequence[LipmSample]) -> list[float]:
 
 def phase_stats(switches: Sequence[float], pushes: Sequence[PushRecord],
                 before_s: float = 3.0) -> tuple[dict[str, Any], list[dict[str, Any]]]:
-    """(summary of the phases, per-push phase facts) from the switch times [s]."""
-    durations = list(np.diff(switches)) if len(switches) > 1 else []
+    """(summary of the phases, per-push phase facts) from the switch times [s]; the duration
+    statistic is :func:`nao_logger.analyze.phase_stats`, the one bag analysis uses."""
+    stats = analyze.phase_stats(analyze.phases_between(list(switches)), complete_only=False)
     summary = {'switches': len(switches),
-               'median_phase_s': float(np.median(durations)) if durations else None}
+               'median_phase_s': stats['median_s'] if stats['count'] else None}
     per_push = []
     for p in pushes:
         start = [t for t in switches if t <= p.time_s]

@@ -62,8 +62,9 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
     from nao_walk.interfaces.records import LipmRecord, RecordCodec, RecordError
     from nao_walk.nodes.ros_io import SCHEDULE_QOS
 
-    reliable = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
-    best_effort = QoSProfile(depth=100, reliability=ReliabilityPolicy.BEST_EFFORT)
+    # deep queues: the runner records every sample even when it lags behind a loaded machine
+    reliable = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+    best_effort = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT)
     lipm_codec = RecordCodec(LipmRecord)
 
     class ScenarioRunner(Node):
