@@ -71,7 +71,13 @@ gait:
   speed_control: true
   speed_measure: com            # PI input: com (thesis: mean CoM velocity) | stride (step / phase)
 swing:
-  step_height_m: 0.03           # swing apex; 0.02 scuffed the floor at 0.2 m/s in MuJoCo (fell within 10 s)
+  # swing apex h = step_height_m + step_height_per_travel_m_per_m * (planar sole travel [m]).
+  # A constant 0.03 drifts -0.021 m/s backwards in place (seed 0); a constant 0.02 drifts
+  # -0.006 but scuffs the floor at 0.2 m/s (fell within 10 s). 0.02 + 0.15/m (0.032 at 0.2 m/s):
+  # in place -0.007/-0.008/-0.007 m/s, 0.2 m/s walks 0.201/0.215/0.207 (30 s, seeds 0/1/2,
+  # bench/walk_directions.py --cases 0,0,0 0.2,0,0)
+  step_height_m: 0.02
+  step_height_per_travel_m_per_m: 0.15
   reach_fraction: 0.9           # x/y/yaw target reached at 90 % of the phase, then held (0.8: 1 of 3 noise seeds survived 0.2 m/s, bench/walk_sweep.py)
   overtime_descent_mps: 0.1     # switch_on_load: waiting for load past t_e, the sole goes on down ...
   overtime_depth_m: 0.01        # ... at most this far below the floor

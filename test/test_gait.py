@@ -84,7 +84,10 @@ def test_start_walk_stop_cycle_on_ideal_lipm():
     assert not any(tg.status & (Status.OVERSWING | Status.NO_SWITCH_SOLUTION) for tg, _ in log)
     # swing foot: apex at the step height, on the floor and at the target at each switch
     z = np.array([tg.swing.z for tg, _ in log])
-    assert z.max() == pytest.approx(e.sp.step_height_m, abs=2e-3) and z.min() >= 0
+    # (the apex grows with the sole's travel: at 0.2 m/s about 2 * 0.2 m/s * 0.2 s = 8 cm)
+    sp = e.sp
+    assert sp.step_height_m + 0.05 * sp.step_height_per_travel_m_per_m - 2e-3 <= z.max() \
+        <= sp.step_height_m + 0.12 * sp.step_height_per_travel_m_per_m + 2e-3 and z.min() >= 0
     for n in sw[3:]:
         prev = log[n - 1][0]
         assert prev.swing.z < 2e-3

@@ -9,7 +9,7 @@ import pytest
 from nao_walk.gait.swing_foot import (FootPose, SwingFootError, SwingParams, blend, phase_progress,
                                  swing_pose)
 
-P = SwingParams(step_height_m=0.02, reach_fraction=0.8)
+P = SwingParams(step_height_m=0.02, step_height_per_travel_m_per_m=0.0, reach_fraction=0.8)
 A = FootPose(-0.05, -0.10, 0.0, 0.0)
 B = FootPose(0.06, -0.10, 0.0, 0.2)
 
@@ -44,3 +44,20 @@ def test_bad_inputs_and_progress():
         SwingParams(reach_fraction=0.0)
     with pytest.raises(SwingFootError):
         SwingParams(step_height_m=float('nan'))
+
+
+def test_apex_grows_with_the_sole_travel_and_stays_bounded():
+    p = SwingParams(step_height_m=0.02, step_height_per_travel_m_per_m=0.15, reach_fraction=0.8)
+    in_place = FootPose(0.0, -0.10, 0.0, 0.0)
+    assert swing_pose(in_place, in_place, 0.5, p).z == pytest.approx(0.02)
+    # 0.2 m/s: the sole goes from 4 cm behind to 4 cm ahead (8 cm): 0.02 + 0.15 * 0.08
+    ahead = FootPose(0.04, -0.10, 0.0, 0.0)
+    assert swing_pose(FootPose(-0.04, -0.10, 0.0, 0.0), ahead, 0.5, p).z == pytest.approx(0.032)
+    # a side step counts its lateral travel; the apex never exceeds 0.1 m
+    assert swing_pose(in_place, FootPose(0.0, -0.16, 0.0, 0.0), 0.5, p).z == pytest.approx(0.029)
+    far = FootPose(2.0, -0.10, 0.0, 0.0)
+    assert swing_pose(in_place, far, 0.5, p).z == pytest.approx(0.1)
+    assert swing_pose(in_place, far, 1.0, p).z == pytest.approx(0.0, abs=1e-12)
+    for bad in (-0.1, 2.0, float('nan')):
+        with pytest.raises(SwingFootError):
+            SwingParams(step_height_per_travel_m_per_m=bad)

@@ -3,7 +3,10 @@
 Poses are of the swing sole relative to the support-foot ground frame (x forward, y left,
 z up) [m, m, m, rad]. With phase progress ``s`` in [0, 1] (0 = lift-off, 1 = support switch):
 
-- ``z(s) = h sin(pi s)`` up to the step height ``h`` and back to the floor at the switch;
+- ``z(s) = h sin(pi s)`` up to the step height ``h`` and back to the floor at the switch, with
+  ``h = step_height_m + step_height_per_travel_m_per_m * d`` growing with the planar distance
+  ``d`` [m] the sole travels (a high lift in place makes the robot drift backwards, a low one
+  scuffs the floor at speed);
 - x, y, yaw move from the start pose to the target with ``b(u) = (1 - cos(pi u)) / 2``,
   ``u = min(s / f, 1)``: zero velocity at start and end, the target is **reached at the
   fraction f of the phase and held** until the switch -- a linear x profile still moves at
@@ -24,6 +27,7 @@ class SwingFootError(ValueError):
 @config_defaults('walk', 'swing')
 class SwingParams:
     step_height_m: float
+    step_height_per_travel_m_per_m: float  # extra lift per metre of sole travel [m/m]
     reach_fraction: float  # fraction of the phase after which x, y, yaw are held
     overtime_descent_mps: float   # waiting for load past t_e: the sole goes on down
     overtime_depth_m: float       # ... at most this far below the floor
@@ -33,6 +37,9 @@ class SwingParams:
     def __post_init__(self) -> None:
         if not (math.isfinite(self.step_height_m) and 0 <= self.step_height_m <= 0.1):
             raise SwingFootError('step_height_m must be in [0, 0.1]')
+        gain = self.step_height_per_travel_m_per_m
+        if not (math.isfinite(gain) and 0 <= gain <= 1):
+            raise SwingFootError('step_height_per_travel_m_per_m must be in [0, 1]')
         if not (math.isfinite(self.reach_fraction) and 0 < self.reach_fraction <= 1):
             raise SwingFootError('reach_fraction must be in (0, 1]')
 
@@ -59,7 +66,9 @@ def swing_pose(start: FootPose, target: FootPose, progress: float,
     s = progress if math.isfinite(progress) else 0.0
     s = min(max(s, 0.0), 1.0)
     b = blend(s / params.reach_fraction)
-    z = params.step_height_m * math.sin(math.pi * s) if lift else 0.0
+    travel = math.hypot(target.x - start.x, target.y - start.y)
+    height = min(params.step_height_m + params.step_height_per_travel_m_per_m * travel, 0.1)
+    z = height * math.sin(math.pi * s) if lift else 0.0
     dyaw = math.atan2(math.sin(target.yaw - start.yaw), math.cos(target.yaw - start.yaw))
     return FootPose(start.x + b * (target.x - start.x), start.y + b * (target.y - start.y),
                     z, start.yaw + b * dyaw)
