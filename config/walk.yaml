@@ -52,7 +52,9 @@ lipm_model:
   max_overtime_s: 0.1           # past t_e without load transfer this long: switch anyway
 gait:
   max_forward_speed_mps: 0.20   # largest speed that walked 30 s on 3 of 3 noise seeds (bench/walk_speed.py; 0.25 falls)
-  max_backward_speed_mps: 0.05  # -0.1 and -0.15 m/s fell in 3 of 4 closed-loop runs ; -0.05 walked 20 s
+  # -0.15 walked 30 s on seeds 0/1/2 but reaches only -0.062..-0.070 m/s (-0.1: -0.016..-0.018;
+  # with the 0.03 constant apex the in-place drift added to it: -0.115..-0.123)
+  max_backward_speed_mps: 0.15
   max_side_speed_mps: 0.15
   max_yaw_rate_radps: 0.6
   accel_x_mps2: 0.4
