@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test bench venv clean
+.PHONY: demo test test-all bench venv clean
 
 venv: $(STAMP)
 
@@ -18,7 +18,15 @@ $(STAMP): requirements.txt setup.py package.xml
 demo: $(STAMP)
 	env -u _ROS_WHEELS_BOOTSTRAP_COMPLETE MUJOCO_GL=$${MUJOCO_GL:-egl} $(VENV)/bin/nao_scenario demo --runs-dir runs --video
 
+# `make test` leaves out the slow graph tests (marker `graph`, nodes as processes) unless CI is
+# set (.ci/run sets it) or NAO_WALK_ALL_TESTS=1; `make test-all` runs everything.
+TEST_SELECT := $(if $(or $(CI),$(NAO_WALK_ALL_TESTS)),,-m "not graph")
+
 test: $(STAMP)
+	@$(if $(TEST_SELECT),echo 'make test: graph tests skipped (make test-all or CI=true make test runs them)',true)
+	env -u _ROS_WHEELS_BOOTSTRAP_COMPLETE MUJOCO_GL=$${MUJOCO_GL:-egl} $(PY) -m pytest -q test $(TEST_SELECT)
+
+test-all: $(STAMP)
 	env -u _ROS_WHEELS_BOOTSTRAP_COMPLETE MUJOCO_GL=$${MUJOCO_GL:-egl} $(PY) -m pytest -q test
 
 bench: $(STAMP)
