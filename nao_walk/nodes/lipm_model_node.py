@@ -117,6 +117,11 @@ class LipmModelNode(Node):
             self._reject(f'walk/com_state (frame {msg.header.frame_id!r} or values)')
             return
         ns = stamp_to_ns(msg.header.stamp)
+        if self._last_com_ns is not None and ns < self._last_com_ns:
+            # the clock went back: sim_bridge was restarted; a phase timed on the old clock is void
+            self.get_logger().warning(f'time went back from {self._last_com_ns * 1e-9:.3f} s to '
+                                      f'{ns * 1e-9:.3f} s: pendulum model reset')
+            self.model.reset(side)
         self._last_com_ns = ns
         self._hold.offer(ns, lambda fresh: self._run_cycle(ns, com, side, fresh))
 

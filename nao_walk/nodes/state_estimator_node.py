@@ -86,6 +86,13 @@ class StateEstimatorNode(Node):
         entry = self._pending.setdefault(ns, {})
         entry[key] = value
         if len(entry) == 3:
+            if self._last_cycle_ns is not None and ns < self._last_cycle_ns:
+                # the clock went back (sim_bridge restarted): filters timed on the old clock restart
+                self.get_logger().warning(f'time went back from {self._last_cycle_ns * 1e-9:.3f} s '
+                                          f'to {ns * 1e-9:.3f} s: estimator filters restarted')
+                self.estimator.reset()
+                self._pending = {ns: entry}
+            self._last_cycle_ns = ns
             del self._pending[ns]
             for old in [k for k in self._pending if k < ns]:
                 del self._pending[old]     # incomplete older cycles: never completed
@@ -190,6 +197,7 @@ class StateEstimatorNode(Node):
 
     _last_other = None
     _reset_ns: int | None = None
+    _last_cycle_ns: int | None = None
 
 
 def main(args=None) -> int:
