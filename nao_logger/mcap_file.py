@@ -16,6 +16,7 @@ interval) is lost. If the kill hits the single write itself, the file ends in a 
 """
 from __future__ import annotations
 
+import contextlib
 import os
 import struct
 import zlib
@@ -65,7 +66,14 @@ class McapFile:
         Header(PROFILE, library).write(header)
         data = header.end()
         self._data_end = len(data)    # where the next chunk goes (the tail starts here)
-        self._write_at(0, data + self._tail())
+        self._tail_on_disk = b''      # the tail as last written at _data_end (restored after a failed write)
+        try:
+            tail = self._tail()
+            self._write_at(0, data + tail)
+        except OSError:
+            self.abort()              # no file descriptor leaks per failed attempt (disk full: one a second)
+            raise
+        self._tail_on_disk = tail
 
     # ----------------------------------------------------------------- writing
     @property
@@ -117,12 +125,17 @@ class McapFile:
         self._metadata[name] = dict(data)
 
     def flush(self) -> None:
-        """Close the open chunk (if any) and write it with a new tail; the file is complete afterwards."""
+        """Close the open chunk (if any) and write it with a new tail; the file is complete afterwards.
+
+        If the write fails (disk full: ``pwrite`` may have written part of it over the old tail), the old
+        tail is written back where it was and the file cut behind it, so the file on disk stays the
+        complete file of the chunks closed before; the open chunk stays pending and the error is raised.
+        """
         if self._chunk_n == 0 and not self._chunk:
-            self._write_at(self._data_end, self._tail())
+            tail = self._tail()
+            self._write_tail_safely(self._data_end, tail, tail)
             return
         records = bytes(self._chunk)
-        self._chunk = bytearray()
         lo, hi = self._chunk_t if self._chunk_n else (0, 0)
         body = self._zstd.compress(records) if self._zstd else records
         chunk = Chunk(compression='zstd' if self._zstd else '', data=body, message_start_time=lo,
@@ -139,15 +152,37 @@ class McapFile:
                            message_index_length=out.count - chunk_length, compression=chunk.compression,
                            compressed_size=len(body), uncompressed_size=len(records))
         data = out.end()
+        saved = (self._data_end, self.message_count, self.t_min, self.t_max)
         self.chunk_indexes.append(index)
         if self._chunk_n:
             self.t_min = lo if self.message_count == 0 else min(self.t_min, lo)
             self.t_max = max(self.t_max, hi)
         self.message_count += self._chunk_n
         self._data_end += len(data)
-        self._chunk_index = {}
-        self._chunk_n = 0
-        self._write_at(self._data_end - len(data), data + self._tail())
+        pending = (self._chunk_index, self._chunk_n)
+        self._chunk_index, self._chunk_n = {}, 0
+        tail = self._tail()
+        try:
+            self._write_tail_safely(saved[0], data + tail, tail)
+        except OSError:
+            # the chunk is not on disk: back to the state before (its messages stay pending)
+            self.chunk_indexes.pop()
+            self._data_end, self.message_count, self.t_min, self.t_max = saved
+            self._chunk_index, self._chunk_n = pending
+            raise
+        self._chunk = bytearray()
+
+    def _write_tail_safely(self, offset: int, data: bytes, tail: bytes) -> None:
+        """``data`` (ending in ``tail``) at ``offset``; on OSError restore the previous tail and re-raise."""
+        try:
+            self._write_at(offset, data)
+        except OSError:
+            with contextlib.suppress(OSError):
+                # the previous tail started at ``offset`` too: rewriting it needs no new space
+                self._write_at(offset, self._tail_on_disk)
+                os.ftruncate(self._fd, offset + len(self._tail_on_disk))
+            raise
+        self._tail_on_disk = tail
 
     def close(self) -> None:
         """Flush and close the file descriptor (the file stays complete)."""

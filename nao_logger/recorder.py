@@ -12,15 +12,21 @@ period (plus the writer queue), and the bag stays readable by every reader witho
 
 Threading: :meth:`Recorder.push` only appends ``(topic_id, t_ns, bytes)`` to a deque (O(1)); a worker
 thread drains it, writes, flushes and splits. Write errors (disk full, unwritable path) are reported
-through ``on_error`` (at most one line per second); the failed file is closed as it is (its flushed
-chunks stay readable), messages arriving in the following ``ERROR_BACKOFF_S`` are counted as lost and
-then the recorder continues with a new file.
+through ``on_error`` once per episode (the first error; the rest are counted), the failed file is closed as
+it is (its flushed chunks stay readable: a partly written chunk is cut off again), messages arriving while
+writes fail are counted as lost, a new file is tried every ``ERROR_BACKOFF_S``, and the first chunk that
+reaches the disk again ends the episode with one ``on_info`` line (duration, messages lost). No exception
+ends the writer thread. The queue is bounded by ``max_queue`` messages and ``max_queue_mb`` bytes; beyond
+either, new messages are dropped and counted (memory stays bounded when the writer falls behind).
 """
 from __future__ import annotations
 
 import collections
+import contextlib
 import datetime as _dt
+import errno
 import os
+import sys
 import threading
 import time
 from dataclasses import dataclass, field
@@ -48,6 +54,7 @@ class RecorderStats:
     written: int = 0
     dropped: int = 0
     lost_on_error: int = 0
+    error_episodes: int = 0
     files: int = 0
     bytes: int = 0
     errors: list[str] = field(default_factory=list)
@@ -105,14 +112,15 @@ class Recorder:
         chunk_size_kb: close a chunk earlier when it holds this much (uncompressed) [KiB].
         compress: zstd chunk compression.
         max_queue: messages waiting for the writer before new ones are dropped (counted).
+        max_queue_mb: ... or this many MB of message bytes waiting [MB].
         on_error / on_info: callbacks for log lines (called from the worker thread).
     """
 
-    ERROR_BACKOFF_S = 1.0       # after a write error: messages of the next second are dropped (counted)
+    ERROR_BACKOFF_S = 1.0       # while writes fail: a new file is tried this often [s, wall time]
 
     def __init__(self, output_dir: str | Path, *, flush_period_s: float = 1.0, max_bag_size_mb: float = 0.0,
                  max_bag_duration_s: float = 0.0, chunk_size_kb: float = 1024.0, compress: bool = True,
-                 max_queue: int = 1_000_000, prefix: str = 'nao_',
+                 max_queue: int = 1_000_000, max_queue_mb: float = 256.0, prefix: str = 'nao_',
                  on_error: Callable[[str], None] | None = None,
                  on_info: Callable[[str], None] | None = None) -> None:
         if not flush_period_s > 0:
@@ -124,6 +132,7 @@ class Recorder:
         self.chunk_size = max(1024, int(chunk_size_kb * 1024))
         self.compress = compress
         self.max_queue = int(max_queue)
+        self.max_queue_bytes = max(0.0, float(max_queue_mb)) * 1e6
         self.prefix = prefix
         self.on_error = on_error or (lambda msg: None)
         self.on_info = on_info or (lambda msg: None)
@@ -132,6 +141,8 @@ class Recorder:
         self.topics: list[TopicInfo] = []
         self._topic_ids: dict[str, int] = {}
         self._queue: collections.deque = collections.deque()
+        self._queued_bytes = 0
+        self._bytes_lock = threading.Lock()    # push (several threads) and the worker both change _queued_bytes
         self._lock = threading.Lock()          # guards bag/file state between worker and control calls
         self._wake = threading.Event()
         self._stop_worker = False
@@ -142,8 +153,10 @@ class Recorder:
         self._recording = False
         self._flushed_at = 0.0
         self._retry_at = 0.0
-        self._last_report = -1e9
-        self._suppressed = 0
+        self._failing_since: float | None = None     # monotonic start of the current write-error episode
+        self._episode_errors = 0
+        self._episode_lost0 = 0
+        self.last_error = ''
         self.stats = RecorderStats()
         self._worker = threading.Thread(target=self._run, name='nao_logger_writer', daemon=True)
         self._worker.start()
@@ -196,8 +209,8 @@ class Recorder:
             raise RecorderError('not recording')
         self._recording = False
         with self._lock:
-            self._drain()
-            self._close_file()
+            self._safely(self._drain)
+            self._safely(self._close_file)
             self._write_metadata()
         self.on_info(f'closed {self.stats.bag}: {self.stats.written} messages in {self.stats.files} files')
         return self.stats
@@ -207,8 +220,8 @@ class Recorder:
         if not self._recording:
             raise RecorderError('not recording')
         with self._lock:
-            self._drain()
-            self._close_file()
+            self._safely(self._drain)
+            self._safely(self._close_file)
             self._write_metadata()
         return self._bag
 
@@ -216,10 +229,27 @@ class Recorder:
         """Enqueue one serialized message (called from subscription callbacks; never blocks)."""
         if not self._recording:
             return
-        if len(self._queue) >= self.max_queue:
-            self.stats.dropped += 1
-            return
+        n = len(data)
+        with self._bytes_lock:
+            if len(self._queue) >= self.max_queue or self._queued_bytes + n > self.max_queue_bytes:
+                self.stats.dropped += 1
+                return
+            self._queued_bytes += n
         self._queue.append((topic_id, t_ns, data))
+
+    @property
+    def queue_messages(self) -> int:
+        return len(self._queue)
+
+    @property
+    def queue_bytes(self) -> int:
+        """Message bytes waiting for the writer [bytes]."""
+        return self._queued_bytes
+
+    @property
+    def failing(self) -> bool:
+        """True while writes fail (from the first error until a chunk reaches the disk again)."""
+        return self._failing_since is not None
 
     def flush(self, timeout_s: float = 5.0) -> bool:
         """Wait until the queue is empty (True) or the timeout passed (False)."""
@@ -262,14 +292,31 @@ class Recorder:
             self._wake.wait(0.02)
             self._wake.clear()
             with self._lock:
-                self._drain()
+                self._safely(self._drain)
                 if self._file is not None and time.monotonic() - self._flushed_at >= self.flush_period_s:
-                    self._flush_file()
+                    self._safely(self._flush_file)
+
+    def _safely(self, step: Callable[[], None]) -> None:
+        """Run a writer step (lock held); an error other than OSError gives up the open file, is
+        reported like a write error, and the writer goes on (the thread never ends on an error)."""
+        try:
+            step()
+        except Exception as err:  # noqa: BLE001 - the writer thread must outlive any error
+            try:
+                if self._file is not None:
+                    self._file_failed(err)
+                else:
+                    self._report(f'writer error: {type(err).__name__}: {err}')
+            except Exception as again:  # noqa: BLE001 - last resort: the thread goes on
+                self._file = None
+                self._emit(self.on_error, f'writer error while handling {err!r}: {again!r}')
 
     def _drain(self) -> None:
         queue = self._queue
         while queue:
             tid, t_ns, data = queue.popleft()
+            with self._bytes_lock:
+                self._queued_bytes -= len(data)
             if self._bag is None:
                 continue
             if self._file is not None and self._should_split(t_ns):
@@ -277,11 +324,15 @@ class Recorder:
             if self._file is None and (time.monotonic() < self._retry_at or not self._open_file()):
                 self.stats.lost_on_error += 1
                 continue
+            mcap = self._file.mcap
+            before = mcap.message_count + mcap.pending
             try:
                 self._file.write(tid, self.topics[tid], t_ns, data)
                 self.stats.written += 1
             except OSError as err:
-                self._file_failed(err)
+                # the message is in the chunk that failed (not yet counted as written), or never got there
+                in_chunk = mcap.message_count + mcap.pending > before
+                self._file_failed(err, uncounted_pending=int(in_chunk), unwritten=int(not in_chunk))
 
     def _should_split(self, t_ns: int) -> bool:
         f = self._file
@@ -296,6 +347,10 @@ class Recorder:
         except OSError as err:
             self._report(f'cannot open {path}: {err.strerror or err}')
             self._file = None
+            if err.errno != errno.EEXIST:
+                # a file that got no complete header: the next attempt creates it again
+                with contextlib.suppress(OSError):
+                    path.unlink()
             return False
         self._files.append(self._file.entry)
         self._flushed_at = time.monotonic()
@@ -334,6 +389,8 @@ class Recorder:
             self._file_failed(err)
             return
         self._flushed_at = time.monotonic()
+        if self._failing_since is not None and f.mcap.message_count:
+            self._recovered()
         self._write_metadata()
 
     def _close_file(self) -> None:
@@ -348,27 +405,51 @@ class Recorder:
         self.stats.bytes += f.mcap.size
         self._file = None
 
-    def _file_failed(self, err: Exception) -> None:
+    def _file_failed(self, err: Exception, uncounted_pending: int = 0, unwritten: int = 0) -> None:
+        """Give up the open file after ``err``: its open chunk is lost (``uncounted_pending`` of its messages
+        were not counted as written yet; ``unwritten`` more never reached it)."""
         f, self._file = self._file, None
-        lost = f.mcap.pending
-        self.stats.lost_on_error += lost + 1
-        self.stats.written -= lost
+        pending = f.mcap.pending
+        lost = pending + unwritten
+        self.stats.lost_on_error += lost
+        self.stats.written -= pending - uncounted_pending
         f.mcap.abort()
         f.sync_entry()
         for tid, n in f.counts_on_disk().items():
             self._closed_counts[tid] += n
-        self._report(f'write error in {f.entry.path} ({err}); {lost + 1} messages lost, '
+        what = str(err) if isinstance(err, OSError) else f'{type(err).__name__}: {err}'
+        self._report(f'write error in {f.entry.path} ({what}); {lost} messages lost, '
                      'the chunks written before stay readable')
 
     def _report(self, msg: str) -> None:
-        """Log an error (at most one line per ``ERROR_BACKOFF_S``) and pause writing for that long."""
+        """A write error: the first of an episode is logged, later ones are counted; retry after a pause."""
         now = time.monotonic()
         self._retry_at = now + self.ERROR_BACKOFF_S
+        self.last_error = msg
         self.stats.errors.append(msg)
         del self.stats.errors[:-20]
-        if now - self._last_report >= self.ERROR_BACKOFF_S:
-            self._last_report = now
-            suppressed, self._suppressed = self._suppressed, 0
-            self.on_error(msg + (f' ({suppressed} similar errors suppressed)' if suppressed else ''))
+        if self._failing_since is None:
+            self._failing_since = now
+            self._episode_errors = 0
+            self._episode_lost0 = self.stats.lost_on_error
+            self.stats.error_episodes += 1
+            self._emit(self.on_error, f'{msg}; messages are dropped (counted) until writes succeed again, '
+                                      f'retrying every {self.ERROR_BACKOFF_S:g} s')
         else:
-            self._suppressed += 1
+            self._episode_errors += 1
+
+    def _recovered(self) -> None:
+        """A chunk reached the disk again: one line closes the error episode."""
+        lost = self.stats.lost_on_error - self._episode_lost0
+        duration = time.monotonic() - self._failing_since
+        self._failing_since = None
+        self._emit(self.on_info, f'writing again after {duration:.1f} s of write errors: {lost} messages lost, '
+                                 f'{self._episode_errors} further errors')
+
+    @staticmethod
+    def _emit(callback: Callable[[str], None], msg: str) -> None:
+        """A log callback that raises must not end the writer thread."""
+        try:
+            callback(msg)
+        except Exception as err:  # noqa: BLE001 - e.g. a logger of a node being destroyed
+            print(f'[nao_logger] {msg} (log callback failed: {err!r})', file=sys.stderr)

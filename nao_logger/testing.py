@@ -62,3 +62,33 @@ def wait_until(cond: Callable[[], bool], timeout_s: float, step: Callable[[], No
         else:
             time.sleep(0.02)
     return cond()
+
+
+def mount_small_filesystem(path: Path, size_kb: int) -> bool:
+    """Mount a tmpfs of ``size_kb`` KiB at ``path`` (created); False where mounting is not permitted
+    (not root), then callers fall back to an injected quota. Unmount with :func:`unmount`."""
+    path.mkdir(parents=True, exist_ok=True)
+    if os.geteuid() != 0:
+        return False
+    done = subprocess.run(['mount', '-t', 'tmpfs', '-o', f'size={int(size_kb)}k', 'tmpfs', str(path)],
+                          capture_output=True, check=False)
+    return done.returncode == 0
+
+
+def unmount(path: Path) -> None:
+    subprocess.run(['umount', '-l', str(path)], capture_output=True, check=False)
+
+
+def fill_filesystem(path: Path) -> Path:
+    """Write a ballast file into ``path`` until the filesystem reports ENOSPC; returns the ballast."""
+    import errno
+    ballast = path / 'ballast'
+    block = b'\0' * 4096
+    with open(ballast, 'wb', buffering=0) as out:
+        try:
+            while True:
+                out.write(block)
+        except OSError as err:
+            if err.errno != errno.ENOSPC:
+                raise
+    return ballast

@@ -191,3 +191,134 @@ def test_bag_name_is_utc_timestamp():
     import datetime as dt
     name = R.bag_name(dt.datetime(2026, 12, 13, 14, 7, 20, 123456, tzinfo=dt.timezone.utc))
     assert name == 'nao_20261213T140720_123Z'
+
+
+class _FullDisk:
+    """Stand-in for a full filesystem where mounting a small tmpfs is not permitted: while ``full``,
+    ``pwrite`` of the MCAP writer stores at most 100 bytes and then raises ENOSPC (as a real full disk)."""
+
+    def __init__(self, monkeypatch) -> None:
+        import os
+        self.full = False
+        self._pwrite = os.pwrite
+
+        def pwrite(fd, data, offset):
+            if not self.full:
+                return self._pwrite(fd, data, offset)
+            if len(data) > 100 and not getattr(self, '_partial', False):
+                self._partial = True
+                return self._pwrite(fd, bytes(data[:100]), offset)
+            self._partial = False
+            raise OSError(errno.ENOSPC, 'No space left on device')
+        monkeypatch.setattr(R.McapFile.__init__.__globals__['os'], 'pwrite', pwrite)
+
+
+@pytest.fixture
+def small_disk(tmp_path, monkeypatch):
+    """(directory, fill(), free()) of a 1 MiB filesystem: a real tmpfs if it can be mounted, else _FullDisk."""
+    from nao_logger import testing as T
+    root = tmp_path / 'fs'
+    if T.mount_small_filesystem(root, 1024):
+        state = {}
+
+        def fill():
+            state['ballast'] = T.fill_filesystem(root)
+
+        def free():
+            state.pop('ballast').unlink()
+        yield root, fill, free
+        T.unmount(root)
+        return
+    fake = _FullDisk(monkeypatch)
+    yield root, lambda: setattr(fake, 'full', True), lambda: setattr(fake, 'full', False)
+
+
+def _strings(n: int, offset: int = 0) -> list[bytes]:
+    S = TS.types['std_msgs/msg/String']
+    return [serialize(S(data=f'{offset + i:06d}' + 'x' * 900), 'std_msgs/msg/String') for i in range(n)]
+
+
+def _numbers(bag: Path) -> list[int]:
+    return [int(TS.deserialize_cdr(raw, 'std_msgs/msg/String').data[:6]) for _, _, _, raw, _ in _read_all(bag)]
+
+
+def _wait(cond, timeout_s=5.0) -> bool:
+    deadline = time.monotonic() + timeout_s
+    while not cond() and time.monotonic() < deadline:
+        time.sleep(0.01)
+    return cond()
+
+
+def test_full_disk_mid_recording_one_line_per_episode_and_recording_resumes(small_disk):
+    root, fill, free = small_disk
+    errors, infos = [], []
+    rec = R.Recorder(root, flush_period_s=0.05, compress=False, chunk_size_kb=4,
+                     on_error=errors.append, on_info=infos.append)
+    rec.ERROR_BACKOFF_S = 0.1
+    tid = rec.add_topic('/s', 'std_msgs/msg/String')
+    bag = rec.start()
+    for i, data in enumerate(_strings(40)):
+        rec.push(tid, i, data)
+    assert rec.flush() and _wait(lambda: rec.stats.written == 40)
+    time.sleep(0.1)                                        # the last chunk flushed
+    fill()
+    for i, data in enumerate(_strings(300, 40)):           # ~280 KB while the disk is full
+        rec.push(tid, 40 + i, data)
+        if i % 50 == 0:
+            time.sleep(0.05)
+    assert rec.flush() and _wait(lambda: rec.failing)
+    time.sleep(0.3)                                        # several retries while still full
+    assert rec._worker.is_alive()
+    assert len(errors) == 1 and 'No space left' in errors[0]   # one line for the whole episode
+    assert rec.stats.lost_on_error > 0 and rec.stats.error_episodes == 1
+    assert _numbers(bag)[:40] == list(range(40))           # what was on disk before stays readable
+    free()
+    for i, data in enumerate(_strings(30, 1000)):
+        rec.push(tid, 1000 + i, data)
+        time.sleep(0.005)
+    assert _wait(lambda: not rec.failing), errors
+    stats = rec.stop()
+    rec.close()
+    assert len(errors) == 1 and any('writing again' in m for m in infos), infos
+    got = _numbers(bag)
+    assert got[:40] == list(range(40)) and got[-30:] == list(range(1000, 1030))   # recording resumed
+    assert stats.written == len(got) and stats.written + stats.lost_on_error == 370
+    meta = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    assert meta['message_count'] == len(got)
+
+
+def test_queue_is_bounded_in_bytes_and_drops_are_counted(tmp_path):
+    rec = R.Recorder(tmp_path, max_queue_mb=0.1)
+    tid = rec.add_topic('/s', 'std_msgs/msg/String')
+    rec.start()
+    data = _strings(1)[0]                                  # 912 bytes
+    with rec._lock:                                        # the writer is stuck (slow disk)
+        for i in range(2000):
+            rec.push(tid, i, data)
+        assert rec.queue_bytes <= 100_000 and rec.queue_messages == 100_000 // len(data)
+        assert rec.stats.dropped == 2000 - rec.queue_messages
+    assert rec.flush() and rec.queue_bytes == 0
+    stats = rec.stop()
+    rec.close()
+    assert stats.written == 2000 - stats.dropped
+
+
+def test_writer_thread_survives_unexpected_errors(tmp_path, monkeypatch):
+    errors = []
+    rec = R.Recorder(tmp_path, flush_period_s=0.05, on_error=errors.append)
+    rec.ERROR_BACKOFF_S = 0.05
+    tid = rec.add_topic('/s', 'std_msgs/msg/String')
+    bag = rec.start()
+    real = R._File.write
+    monkeypatch.setattr(R._File, 'write', lambda self, *a: (_ for _ in ()).throw(ValueError('bad state')))
+    rec.push(tid, 0, _strings(1)[0])
+    assert _wait(lambda: rec.failing)
+    assert rec._worker.is_alive() and 'ValueError' in errors[0]
+    monkeypatch.setattr(R._File, 'write', real)
+    time.sleep(0.1)
+    for i, data in enumerate(_strings(5, 1)):
+        rec.push(tid, 1 + i, data)
+    assert _wait(lambda: not rec.failing)
+    rec.stop()
+    rec.close()
+    assert _numbers(bag) == [1, 2, 3, 4, 5]
