@@ -14,6 +14,8 @@ expected_topics: ['/clock', '/joint_states', '/imu', '/fsr', '/sim/ground_truth/
 topic_timeout_s: 5.0            # warn when a requested/expected topic has no publisher after this [s, steady]
 subscription_depth: 1000        # KEEP_LAST depth of every recording subscription
 max_queue_messages: 1000000     # writer queue limit; beyond it messages are dropped and counted
+max_queue_mb: 256.0             # ... and limit of the queued message bytes (memory stays bounded) [MB]
+diagnostics_period_s: 1.0       # /diagnostics status of the recorder this often [s, steady clock]
 max_held_messages: 100000       # messages held while the sim clock is still 0 (oldest dropped beyond) [1]
 compress: true                  # zstd chunk compression inside the MCAP files
 bag_prefix: nao_                # bag directory = <prefix><UTC start time>

@@ -2,8 +2,15 @@
 
 Parameters (defaults in ``config/logger.yaml``): output_dir, topics (globs), exclude (globs), autostart,
 flush_period_s, max_bag_size_mb, max_bag_duration_s, chunk_size_kb, discovery_period_s, expected_topics,
-topic_timeout_s, subscription_depth, max_queue_messages, max_held_messages, compress, bag_prefix, stamp_source,
-max_stamp_offset_s, receive_mode, poll_period_s, robot_tf, robot_tf_period_s.
+topic_timeout_s, subscription_depth, max_queue_messages, max_queue_mb, max_held_messages, compress, bag_prefix,
+stamp_source, max_stamp_offset_s, receive_mode, poll_period_s, robot_tf, robot_tf_period_s, diagnostics_period_s.
+
+Health (``/diagnostics``, diagnostic_msgs/DiagnosticArray, every ``diagnostics_period_s`` on the steady clock,
+stamped with the node clock): one status ``nao_logger`` — level OK while recording without losses, WARN when
+messages were dropped (queue full) or lost on write errors earlier, ERROR while writes fail (disk full);
+values recording, bag, written, dropped, lost_on_error, error_episodes, queue_messages, queue_mb, last_error.
+A write-error episode (e.g. a full disk) gives one error line when it starts and one info line when writes
+succeed again; in between, messages are counted as lost and the recorder retries every second.
 
 Services (std_srvs/Trigger): ``~/start`` (new bag), ``~/stop`` (close it), ``~/split`` (next MCAP file of the bag).
 
@@ -51,6 +58,7 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from std_srvs.srv import Trigger
 
 from nao_logger.recorder import Recorder, RecorderError
@@ -70,7 +78,8 @@ def _defaults() -> dict:
         return {'output_dir': 'bags', 'topics': ['*'], 'exclude': ['/parameter_events'], 'autostart': True,
                 'flush_period_s': 1.0, 'max_bag_size_mb': 0.0, 'max_bag_duration_s': 0.0, 'chunk_size_kb': 1024.0,
                 'discovery_period_s': 0.5, 'expected_topics': ['/clock', '/joint_states'], 'topic_timeout_s': 5.0,
-                'subscription_depth': 1000, 'max_queue_messages': 1000000, 'max_held_messages': 100000,
+                'subscription_depth': 1000, 'max_queue_messages': 1000000, 'max_queue_mb': 256.0,
+                'max_held_messages': 100000, 'diagnostics_period_s': 1.0,
                 'compress': True, 'bag_prefix': 'nao_', 'stamp_source': 'header',
                 'max_stamp_offset_s': 3600.0, 'receive_mode': 'poll', 'poll_period_s': 0.005,
                 'robot_tf': True, 'robot_tf_period_s': 0.02}
@@ -118,8 +127,9 @@ class LoggerNode(Node):
         self.recorder = Recorder(
             p['output_dir'], flush_period_s=max(0.01, float(p['flush_period_s'])),
             max_bag_size_mb=float(p['max_bag_size_mb']), max_bag_duration_s=float(p['max_bag_duration_s']),
-            chunk_size_kb=float(p['chunk_size_kb']), compress=bool(p['compress']), max_queue=int(p['max_queue_messages']), prefix=str(p['bag_prefix']),
-            on_error=lambda m: self.get_logger().error(m), on_info=lambda m: self.get_logger().info(m))
+            chunk_size_kb=float(p['chunk_size_kb']), compress=bool(p['compress']),
+            max_queue=int(p['max_queue_messages']), max_queue_mb=float(p['max_queue_mb']),
+            prefix=str(p['bag_prefix']), on_error=self._log_recorder_error, on_info=self._log_recorder_info)
         self._subs: dict[str, object] = {}
         self.receive_mode = str(p['receive_mode'])
         self._poll_list: list = []
@@ -153,6 +163,9 @@ class LoggerNode(Node):
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._discovery = self.create_timer(float(p['discovery_period_s']), self._on_discovery, clock=steady)
         self._status = self.create_timer(10.0, self._log_status, clock=steady)
+        self._pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._diag_timer = self.create_timer(max(0.05, float(p['diagnostics_period_s'])), self._publish_health,
+                                             clock=steady)
         self.discover()
         if p['autostart']:
             self._start()
@@ -302,13 +315,44 @@ class LoggerNode(Node):
         for topic in found:
             self.get_logger().info(f'{topic} appeared, recording it')
 
+    # One method per severity: rclpy binds a severity to each call site (a shared lambda line raises
+    # "Logger severity cannot be changed between calls" on the second severity).
+    def _log_recorder_error(self, text: str) -> None:
+        self.get_logger().error(text)
+
+    def _log_recorder_info(self, text: str) -> None:
+        self.get_logger().info(text)
+
     def _log_status(self) -> None:
         """Every 10 s (steady clock) while recording: counters of the current bag."""
         r = self.recorder
         if r.recording:
             st = r.stats
+            state = ', writes failing' if r.failing else ''
             self.get_logger().info(f'{st.bag.name}: {st.written} written, {st.dropped} dropped, '
-                                   f'{st.lost_on_error} lost on write errors, {len(self._subs)} topics')
+                                   f'{st.lost_on_error} lost on write errors, queue {r.queue_messages}, '
+                                   f'{len(self._subs)} topics{state}')
+
+    def _publish_health(self) -> None:
+        """/diagnostics: the recorder's state and counters (see the module docstring)."""
+        r = self.recorder
+        st = r.stats
+        if r.failing:
+            level, text = DiagnosticStatus.ERROR, f'write errors: {r.last_error}'
+        elif st.dropped or st.lost_on_error:
+            level, text = DiagnosticStatus.WARN, (f'recording; {st.dropped} dropped, '
+                                                  f'{st.lost_on_error} lost on write errors')
+        else:
+            level, text = DiagnosticStatus.OK, 'recording' if r.recording else 'not recording'
+        values = {'recording': str(r.recording), 'bag': str(st.bag or ''), 'written': str(st.written),
+                  'dropped': str(st.dropped), 'lost_on_error': str(st.lost_on_error),
+                  'error_episodes': str(st.error_episodes), 'queue_messages': str(r.queue_messages),
+                  'queue_mb': f'{r.queue_bytes / 1e6:.3f}', 'last_error': r.last_error}
+        status = DiagnosticStatus(level=level, name='nao_logger', hardware_id='nao_logger', message=text,
+                                  values=[KeyValue(key=k, value=v) for k, v in values.items()])
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = self._clock.now().to_msg()
+        self._pub_diag.publish(msg)
 
     def _on_lost(self, info) -> None:
         """DDS reported messages lost before they reached us (counted as dropped)."""

@@ -156,6 +156,7 @@ class Recorder:
         self._failing_since: float | None = None     # monotonic start of the current write-error episode
         self._episode_errors = 0
         self._episode_lost0 = 0
+        self._last_error_at = -1e9
         self.last_error = ''
         self.stats = RecorderStats()
         self._worker = threading.Thread(target=self._run, name='nao_logger_writer', daemon=True)
@@ -365,13 +366,15 @@ class Recorder:
         topics = [(t, counts.get(tid, 0)) for tid, t in enumerate(self.topics) if tid in counts]
         return bag_metadata(self._files, topics, self.custom_data)
 
-    def _write_metadata(self) -> None:
+    def _write_metadata(self) -> bool:
         if self._bag is None:
-            return
+            return False
         try:
             write_metadata(self._bag, self._metadata())
         except OSError as err:
             self._report(f'cannot write {self._bag / "metadata.yaml"}: {err.strerror or err}')
+            return False
+        return True
 
     def _flush_file(self, closing: bool = False) -> None:
         """Write the open chunk with a fresh summary + rosbag2 record, then metadata.yaml."""
@@ -389,9 +392,9 @@ class Recorder:
             self._file_failed(err)
             return
         self._flushed_at = time.monotonic()
-        if self._failing_since is not None and f.mcap.message_count:
-            self._recovered()
-        self._write_metadata()
+        if self._write_metadata() and self._failing_since is not None and f.mcap.message_count \
+                and self._flushed_at - self._last_error_at >= self.ERROR_BACKOFF_S:
+            self._recovered()      # chunk and metadata on disk, and no error for a back-off period
 
     def _close_file(self) -> None:
         f = self._file
@@ -425,6 +428,7 @@ class Recorder:
         """A write error: the first of an episode is logged, later ones are counted; retry after a pause."""
         now = time.monotonic()
         self._retry_at = now + self.ERROR_BACKOFF_S
+        self._last_error_at = now
         self.last_error = msg
         self.stats.errors.append(msg)
         del self.stats.errors[:-20]
@@ -439,7 +443,7 @@ class Recorder:
             self._episode_errors += 1
 
     def _recovered(self) -> None:
-        """A chunk reached the disk again: one line closes the error episode."""
+        """Chunks and metadata reach the disk again: one line closes the error episode."""
         lost = self.stats.lost_on_error - self._episode_lost0
         duration = time.monotonic() - self._failing_since
         self._failing_since = None

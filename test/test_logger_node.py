@@ -228,3 +228,57 @@ def test_unwritable_output_dir_keeps_node_up(ros):
     assert proc.poll() is None
     assert T.stop(proc, signal.SIGINT) == 0
     assert 'cannot start recording' in (tmp / 'logger.log').read_text()
+
+
+def test_full_disk_is_reported_and_recording_resumes(ros):
+    """A 2 MiB tmpfs fills mid-recording: the node stays up, reports on /diagnostics, logs the episode once,
+    keeps its queue bounded and records again once space is freed."""
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+    from std_msgs.msg import String
+    node, ex, launch, tmp = ros
+    fs = tmp / 'fs'
+    if not T.mount_small_filesystem(fs, 2048):
+        pytest.skip('mounting a tmpfs needs root (the recorder test covers the full disk with a quota)')
+    proc = None
+    try:
+        proc = launch(f'output_dir:={fs}', 'flush_period_s:=0.1', 'discovery_period_s:=0.1',
+                      'diagnostics_period_s:=0.1', 'max_queue_mb:=1.0', 'robot_tf:=false',
+                      "topics:=['/text']")
+        pub = node.create_publisher(String, '/text', QOS)
+        health: list = []
+        node.create_subscription(DiagnosticArray, '/diagnostics',
+                                 lambda m: health.extend(s for s in m.status if s.name == 'nao_logger'), QOS)
+        _wait_subscribed(ex, [pub])
+
+        def send(first: int, n: int) -> None:
+            for i in range(first, first + n):
+                pub.publish(String(data=f'{i:06d}' + 'x' * 2000))
+                ex.spin_once(timeout_sec=0.005)
+        send(0, 100)
+        time.sleep(0.5)
+        ballast = T.fill_filesystem(fs)
+        send(100, 300)
+        assert T.wait_until(lambda: any(s.level == DiagnosticStatus.ERROR for s in health), 10.0,
+                            step=lambda: ex.spin_once(timeout_sec=0.05)), 'no write error on /diagnostics'
+        assert proc.poll() is None
+        ballast.unlink()
+        errors_seen = len(health)
+        send(1000, 100)
+        assert T.wait_until(lambda: len(health) > errors_seen and health[-1].level != DiagnosticStatus.ERROR,
+                            10.0, step=lambda: send(5000, 5)), 'recording did not resume'
+        send(2000, 50)
+        time.sleep(0.5)
+        values = {kv.key: kv.value for kv in health[-1].values}
+        assert int(values['lost_on_error']) > 0 and values['error_episodes'] == '1'
+        assert max(float({kv.key: kv.value for kv in s.values}['queue_mb']) for s in health) <= 1.0
+        assert T.stop(proc, signal.SIGINT) == 0
+        log = (tmp / 'logger.log').read_text()
+        assert log.count('No space left') == 1, log                     # one line for the episode
+        assert 'writing again after' in log and 'severity' not in log and 'Traceback' not in log
+        bag = _bags(fs)[0]
+        got = [int(m[2].data[:6]) for m in _messages(bag)]
+        assert got[:100] == list(range(100)) and got[-50:] == list(range(2000, 2050))
+    finally:
+        if proc is not None and proc.poll() is None:
+            T.stop(proc, signal.SIGKILL)
+        T.unmount(fs)
