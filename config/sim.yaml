@@ -85,3 +85,6 @@ start_on_request: false          # lockstep: hold cycle 0 until /sim/start is ca
 startup_wait_s: 0.0              # lockstep: wait up to this long [wall s] for a controller before cycle 0
 record_path: ''                  # '' = off; a directory (PNG frames) or *.mp4 (needs ffmpeg)
 record_every_n: 4                # record every n-th DCM cycle (4 -> 25 fps)
+max_push_force_n: 1000.0         # /sim/push with a larger |force| is rejected (MuJoCo goes unstable) [N]
+max_push_torque_nm: 100.0        # ... or a larger |torque| [N m]
+max_command_age_s: 0.5           # commands stamped further than this before the sim time are rejected [s]

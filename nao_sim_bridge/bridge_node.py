@@ -2,7 +2,9 @@
 
 Every DCM cycle it publishes /clock, /joint_states, /imu, /fsr and /sim/ground_truth/* stamped
 with the sim time of the cycle (topics without subscribers are skipped), then steps the
-simulation one cycle; /diagnostics (lockstep answered/missed/rejected counters) every 100 cycles. Commands arrive on
+simulation one cycle; /diagnostics (lockstep answered/missed/rejected counters, rejections per kind,
+MuJoCo instabilities) every 100 cycles and at once when MuJoCo reports an instability. Input contracts
+(rejected whole, counted, logged at most once a second): :mod:`nao_sim_bridge.bridge_inputs`. Commands arrive on
 /joint_commands and /joint_stiffness (JointTrajectory, see :mod:`nao_sim_bridge.ros_convert` for
 the mapping and the header.frame_id mode convention), pushes on /sim/push (format in
 :mod:`nao_walk.interfaces.push`; a push stamped in the future starts at the first cycle that
@@ -39,6 +41,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped, Vector3Stamped, WrenchStamped
@@ -52,11 +55,14 @@ from trajectory_msgs.msg import JointTrajectory
 from nao_walk.description.resources import load_config
 from nao_walk.description.transforms import yaw_of_quaternion_wxyz
 from nao_walk.interfaces.push import heading_to_world
+from nao_sim_bridge.bridge_inputs import (InputLimits, InputRejected, InstabilityWatch, RejectionLog,
+                                          check_push, check_serialized_trajectory, check_stamp,
+                                          check_stiffness)
 from nao_sim_bridge.dcm_engine import Channel
-from nao_sim_bridge.ros_convert import (GroundTruthMessages, MessageError, SensorMessages,
+from nao_sim_bridge.ros_convert import (GroundTruthMessages, SensorMessages,
                                         PushCommand, diagnostics_message,
                                         push_command, trajectory_command)
-from nao_walk.interfaces.stamps import ns_to_stamp
+from nao_walk.interfaces.stamps import ns_to_stamp, stamp_to_ns
 from nao_sim_bridge.sim_config import NODE_KEYS, SimConfigError, from_mapping
 from nao_sim_bridge.sim_model import SimModelError
 from nao_sim_bridge.sim_robot import SimRobot
@@ -108,10 +114,11 @@ class SimBridgeNode(Node):
         self._sent_joints = False
         # Creation order = execution order of messages that are ready in the same wait:
         # stiffness and pushes before the position answer that triggers the step.
-        self.create_subscription(JointTrajectory, '/joint_stiffness', self._on_stiffness, reliable)
+        # trajectories arrive serialized: the point limit is checked before rclpy converts the points
+        self.create_subscription(JointTrajectory, '/joint_stiffness', self._on_stiffness, reliable, raw=True)
         self.create_subscription(WrenchStamped, '/sim/push', self._on_push, reliable)
         self.create_service(Trigger, '/sim/start', self._on_start)
-        self.create_subscription(JointTrajectory, '/joint_commands', self._on_commands, reliable)
+        self.create_subscription(JointTrajectory, '/joint_commands', self._on_commands, reliable, raw=True)
         self.create_service(Trigger, '/sim/reset', self._on_reset)
         self.sensor_msgs = SensorMessages(self.robot.joint_names, self.robot.fsr_names,
                                           c.gyro_axes, c.gyro_noise_std_rad_s ** 2,
@@ -137,6 +144,11 @@ class SimBridgeNode(Node):
         self._start_on_request = bool(node_only['start_on_request'])
         self._start_requested = False
         self._pending_pushes: list[tuple[int, int, PushCommand]] = []   # (stamp_ns, seq, push)
+        self.limits = InputLimits(max_push_force_n=float(node_only['max_push_force_n']),
+                                  max_push_torque_nm=float(node_only['max_push_torque_nm']),
+                                  max_command_age_s=float(node_only['max_command_age_s']))
+        self.rejections = RejectionLog()
+        self.instability = InstabilityWatch()
         self._push_seq = 0
         if node_only['record_path']:
             from nao_sim_bridge.render import RenderError, RunRecorder
@@ -165,9 +177,9 @@ class SimBridgeNode(Node):
             f'noise {"on (seed %d)" % c.noise_seed if c.noise_enabled else "off"}')
 
     # ------------------------------------------------------------------------ callbacks
-    def _on_commands(self, msg: JointTrajectory) -> None:
+    def _on_commands(self, data: bytes) -> None:
         self._callbacks += 1
-        stamp_ns = self._apply_trajectory(msg, Channel.POSITION)
+        stamp_ns = self._apply_trajectory(data, Channel.POSITION)
         if stamp_ns == self._waiting_ns:
             self._got_answer = True
         elif self._free and stamp_ns in self._recent:
@@ -175,16 +187,28 @@ class SimBridgeNode(Node):
             self._consecutive_misses = 0
             self.get_logger().info('lockstep: controller answers again, waiting resumed')
 
-    def _on_stiffness(self, msg: JointTrajectory) -> None:
+    def _on_stiffness(self, data: bytes) -> None:
         self._callbacks += 1
-        self._apply_trajectory(msg, Channel.STIFFNESS)
+        self._apply_trajectory(data, Channel.STIFFNESS)
 
-    def _apply_trajectory(self, msg: JointTrajectory, channel: Channel) -> int | None:
-        """Hand a JointTrajectory to the DCM engine; returns its stamp [ns] (None if unreadable)."""
+    def _apply_trajectory(self, data: bytes, channel: Channel) -> int | None:
+        """Check a serialized JointTrajectory against the input contracts and hand it to the DCM
+        engine; returns its stamp [ns] (also when rejected: the controller did answer that cycle;
+        None if unreadable)."""
+        msg = None
         try:
-            cmd = trajectory_command(msg)
-        except MessageError as exc:
-            self._reject(f'{channel.value} command ignored: {exc}')
+            check_serialized_trajectory(data, self.limits)
+            msg = deserialize_message(data, JointTrajectory)
+            cmd = trajectory_command(msg, self.limits)
+            if cmd.times_from_start:
+                check_stamp(cmd.stamp_ns, self.robot.time_ns, self.limits)
+                if channel is Channel.STIFFNESS:
+                    check_stiffness(cmd.names, cmd.values)
+        except InputRejected as exc:
+            self._reject(f'{channel.value} command rejected, holding: {exc}', exc.kind)
+            return stamp_to_ns(msg.header.stamp) if msg is not None else exc.stamp_ns
+        except Exception as exc:  # noqa: BLE001 - bytes rclpy cannot deserialize
+            self._reject(f'{channel.value} command ignored: cannot deserialize ({exc})')
             return None
         if not cmd.times_from_start:
             self.robot.keepalive()
@@ -199,20 +223,24 @@ class SimBridgeNode(Node):
                                       throttle_duration_sec=2.0)
         return cmd.stamp_ns
 
-    def _reject(self, text: str) -> None:
+    def _reject(self, text: str, kind: str = 'malformed') -> None:
+        """Count a rejected input; log it unless a line was written less than a second ago."""
         self.rejected += 1
-        self.get_logger().error(text, throttle_duration_sec=1.0)
+        line = self.rejections.record(kind, text, time.monotonic())
+        if line is not None:
+            self.get_logger().error(line)
 
     def _on_push(self, msg: WrenchStamped) -> None:
         self._callbacks += 1
         try:
             push = push_command(msg, self.config.default_push_body)
-        except MessageError as exc:
-            self._reject(f'push ignored: {exc}')
+            check_push(push.force, push.torque, self.limits)
+        except InputRejected as exc:
+            self._reject(f'push rejected: {exc}', exc.kind)
             return
         if push.stamp_ns > self.robot.time_ns:
             if len(self._pending_pushes) >= MAX_PENDING_PUSHES:
-                self._reject(f'push ignored: {MAX_PENDING_PUSHES} pushes already scheduled')
+                self._reject(f'push ignored: {MAX_PENDING_PUSHES} pushes already scheduled', 'push_queue_full')
                 return
             self._push_seq += 1
             bisect.insort(self._pending_pushes, (push.stamp_ns, self._push_seq, push))
@@ -306,14 +334,22 @@ class SimBridgeNode(Node):
         mode = 'free running' if (self._free or not self._controller) else 'lockstep'
         values = {'sim_time_s': f'{self.robot.time_s:.3f}', 'cycle': str(self.robot.cycle),
                   'answered': str(self.answered), 'misses': str(self.misses),
-                  'rejected': str(self.rejected), 'fallen': str(self.robot.fallen)}
+                  'rejected': str(self.rejected), **self.rejections.values(),
+                  'mujoco_instabilities': str(self.instability.count), 'fallen': str(self.robot.fallen)}
+        message = 'realtime' if self.config.clock_mode == 'realtime' else mode
+        if self.instability.count:
+            message += f'; MuJoCo unstable {self.instability.count} times (state reset by MuJoCo)'
         self.pub_diag.publish(diagnostics_message(
-            stamp, 'realtime' if self.config.clock_mode == 'realtime' else mode,
-            bool(self.misses or self.rejected), values))
+            stamp, message, bool(self.misses or self.rejected), values, error=bool(self.instability.count)))
 
     def advance(self) -> None:
         """Step the simulation one DCM cycle (and feed viewer / recorder)."""
         self.robot.step()
+        if self.instability.check(self.robot.data):
+            self.get_logger().error(
+                f'MuJoCo reported an unstable simulation at t = {self.robot.time_s:.3f} s '
+                f'({self.instability.count} so far; MuJoCo reset the state)', throttle_duration_sec=1.0)
+            self._publish_diagnostics(ns_to_stamp(self.robot.time_ns))
         if self._recorder is not None and self.robot.cycle % self._record_every == 0:
             self._recorder.add(self.robot.data)
         if self._viewer is not None and self._viewer.is_running():

@@ -26,6 +26,7 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu, JointState
 from trajectory_msgs.msg import JointTrajectory
 
+from nao_sim_bridge.bridge_inputs import InputLimits, InputRejected, check_point_count, check_times_from_start
 from nao_sim_bridge.dcm_engine import Mode
 from nao_walk.interfaces.push import PushFormatError, parse_push_frame
 from nao_walk.interfaces.stamps import stamp_to_ns
@@ -33,8 +34,12 @@ from nao_walk.interfaces.stamps import stamp_to_ns
 _MODES = {m.value.lower(): m for m in Mode}
 
 
-class MessageError(ValueError):
-    """A message cannot be translated (the reason is in the text)."""
+class MessageError(InputRejected):
+    """A message cannot be translated (the reason is in the text; ``kind`` as in
+    :mod:`nao_sim_bridge.bridge_inputs`)."""
+
+    def __init__(self, text: str, kind: str = 'malformed') -> None:
+        super().__init__(text, kind)
 
 
 def duration_to_s(duration) -> float:
@@ -64,8 +69,18 @@ class TrajectoryCommand:
     mode: Mode
 
 
-def trajectory_command(msg: JointTrajectory) -> TrajectoryCommand:
-    """Translate; MessageError for an unknown mode or ragged points (the engine checks the rest)."""
+def _as_message_error(check, *args) -> None:
+    try:
+        check(*args)
+    except InputRejected as exc:
+        raise MessageError(str(exc), exc.kind) from None
+
+
+def trajectory_command(msg: JointTrajectory, limits: InputLimits = InputLimits()) -> TrajectoryCommand:
+    """Translate; InputRejected for more than ``limits.max_points`` points (checked before any point
+    is converted), negative ``time_from_start``, an unknown mode or ragged points (the engine checks
+    the rest)."""
+    _as_message_error(check_point_count, len(msg.points), limits)
     mode = parse_mode(msg.header.frame_id)
     names = list(msg.joint_names)
     times, values = [], []
@@ -75,6 +90,7 @@ def trajectory_command(msg: JointTrajectory) -> TrajectoryCommand:
             raise MessageError(f'point {k} has {len(pos)} positions for {len(names)} joint names')
         times.append(duration_to_s(point.time_from_start))
         values.append(pos)
+    _as_message_error(check_times_from_start, times)
     return TrajectoryCommand(names, times, values, stamp_to_ns(msg.header.stamp), mode)
 
 
@@ -187,10 +203,11 @@ class GroundTruthMessages:
 
 
 def diagnostics_message(stamp: Time, message: str, warn: bool,
-                        values: dict[str, str]) -> DiagnosticArray:
-    """/diagnostics array with one status 'sim_bridge' (level WARN if ``warn``)."""
+                        values: dict[str, str], error: bool = False) -> DiagnosticArray:
+    """/diagnostics array with one status 'sim_bridge' (level ERROR if ``error``, else WARN if ``warn``)."""
     status = DiagnosticStatus(name='sim_bridge', hardware_id='nao_sim', message=message)
-    status.level = DiagnosticStatus.WARN if warn else DiagnosticStatus.OK
+    status.level = (DiagnosticStatus.ERROR if error else
+                    DiagnosticStatus.WARN if warn else DiagnosticStatus.OK)
     status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
     msg = DiagnosticArray(status=[status])
     msg.header.stamp = stamp
