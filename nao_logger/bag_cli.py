@@ -63,6 +63,8 @@ def _cmd_replay(a) -> int:
     import rclpy
     from nao_logger.replay import bag_items, replay
     bag_items(a.bag, split_patterns(a.topics) or None, skip_clock=a.clock_hz > 0)   # bad input: fail before init
+    from nao_walk.interfaces.discovery import default_to_localhost
+    default_to_localhost()
     rclpy.init(args=a.ros_args)
     try:
         n = replay(a.bag, rate=a.rate, topics=split_patterns(a.topics) or None, loop=a.loop,

@@ -162,6 +162,8 @@ class FoxgloveNode(Node):
 
 def main(args=None) -> None:
     from rclpy.executors import ExternalShutdownException
+    from nao_walk.interfaces.discovery import default_to_localhost
+    default_to_localhost()
     rclpy.init(args=args)
     node = FoxgloveNode()
     try:

@@ -404,7 +404,9 @@ class LoggerNode(Node):
 
 def main(args=None) -> None:
     from rclpy.impl.implementation_singleton import rclpy_implementation
+    from nao_walk.interfaces.discovery import default_to_localhost
     RCLError = rclpy_implementation.RCLError
+    default_to_localhost()
     rclpy.init(args=args)
     node = LoggerNode()
     try:

@@ -54,6 +54,7 @@ from trajectory_msgs.msg import JointTrajectory
 
 from nao_walk.description.resources import load_config
 from nao_walk.description.transforms import yaw_of_quaternion_wxyz
+from nao_walk.interfaces.discovery import default_to_localhost
 from nao_walk.interfaces.push import heading_to_world
 from nao_sim_bridge.bridge_inputs import (InputLimits, InputRejected, InstabilityWatch, RejectionLog,
                                           check_push, check_serialized_trajectory, check_stamp,
@@ -484,6 +485,7 @@ def main(args: list[str] | None = None) -> None:
     """Console script ``sim_bridge``."""
     # Own signal handling: SIGINT/SIGTERM set a flag the loop checks every cycle, so the context
     # is still valid for the final log line and the recorder is closed properly.
+    default_to_localhost()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     signal.signal(signal.SIGINT, _request_stop)
     signal.signal(signal.SIGTERM, _request_stop)

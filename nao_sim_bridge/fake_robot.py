@@ -88,6 +88,8 @@ class GroundTruthPublisher:
         from nao_sim_bridge.ros_convert import GroundTruthMessages
         self._rclpy = rclpy
         if not rclpy.ok():
+            from nao_walk.interfaces.discovery import default_to_localhost
+            default_to_localhost()
             rclpy.init()
         self.robot = robot
         self.node = rclpy.create_node(node_name)

@@ -240,6 +240,8 @@ def run_bridge_node(factory, name: str, args: list[str] | None = None) -> int:
     import rclpy
     from rclpy.executors import ExternalShutdownException
     from rclpy.signals import SignalHandlerOptions
+    from nao_walk.interfaces.discovery import default_to_localhost
+    default_to_localhost()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     install_signal_handlers()
     try:

@@ -10,6 +10,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from nao_walk.interfaces import qos
+from nao_walk.interfaces.discovery import default_to_localhost
 
 
 def qos_profile(values: qos.QosValues) -> QoSProfile:
@@ -57,8 +58,16 @@ def walk_config_parameters(node: Node, sections: tuple[str, ...]):
     return WalkConfig.from_dict(cfg)
 
 
+def _interrupted(exc: BaseException) -> bool:
+    """The error is a KeyboardInterrupt that pybind11 turned into a RuntimeError."""
+    return ('Unable to convert function return value' in str(exc) or 'KeyboardInterrupt' in str(exc)
+            or isinstance(exc.__cause__ or exc.__context__, KeyboardInterrupt))
+
+
 def spin_node(factory: Callable[[], Node], args=None) -> int:
-    """Init rclpy, spin the node until SIGINT/shutdown, clean up; returns an exit code."""
+    """Init rclpy (localhost discovery unless the environment says otherwise), spin the node until
+    SIGINT/shutdown, clean up; returns an exit code."""
+    default_to_localhost()
     rclpy.init(args=args)
     node = None
     try:
@@ -69,6 +78,11 @@ def spin_node(factory: Callable[[], Node], args=None) -> int:
     except rclpy_implementation.RCLError:
         # SIGINT/SIGTERM can shut the context down while the executor builds its wait set
         if rclpy.ok():
+            raise
+    except RuntimeError as exc:
+        # SIGINT inside a C++ call (take_message converting a message) surfaces as pybind11's
+        # "Unable to convert function return value" RuntimeError instead of KeyboardInterrupt
+        if rclpy.ok() and not _interrupted(exc):
             raise
     finally:
         if node is not None:

@@ -72,6 +72,8 @@ class WalkingController:
 
 
 def main(args=None) -> int:
+    from nao_walk.interfaces.discovery import default_to_localhost
+    default_to_localhost()
     rclpy.init(args=args)
     controller = None
     executor = SingleThreadedExecutor()
