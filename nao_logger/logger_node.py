@@ -58,9 +58,10 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from std_srvs.srv import Trigger
 
+from nao_logger.health import recorder_status
 from nao_logger.recorder import Recorder, RecorderError
 from nao_logger.robot_tf import RobotRecorder
 from nao_logger.selection import TopicSelection
@@ -334,23 +335,8 @@ class LoggerNode(Node):
                                    f'{len(self._subs)} topics{state}')
 
     def _publish_health(self) -> None:
-        """/diagnostics: the recorder's state and counters (see the module docstring)."""
-        r = self.recorder
-        st = r.stats
-        if r.failing:
-            level, text = DiagnosticStatus.ERROR, f'write errors: {r.last_error}'
-        elif st.dropped or st.lost_on_error:
-            level, text = DiagnosticStatus.WARN, (f'recording; {st.dropped} dropped, '
-                                                  f'{st.lost_on_error} lost on write errors')
-        else:
-            level, text = DiagnosticStatus.OK, 'recording' if r.recording else 'not recording'
-        values = {'recording': str(r.recording), 'bag': str(st.bag or ''), 'written': str(st.written),
-                  'dropped': str(st.dropped), 'lost_on_error': str(st.lost_on_error),
-                  'error_episodes': str(st.error_episodes), 'queue_messages': str(r.queue_messages),
-                  'queue_mb': f'{r.queue_bytes / 1e6:.3f}', 'last_error': r.last_error}
-        status = DiagnosticStatus(level=level, name='nao_logger', hardware_id='nao_logger', message=text,
-                                  values=[KeyValue(key=k, value=v) for k, v in values.items()])
-        msg = DiagnosticArray(status=[status])
+        """/diagnostics: the recorder's state and counters (:mod:`nao_logger.health`)."""
+        msg = DiagnosticArray(status=[recorder_status(self.recorder)])
         msg.header.stamp = self._clock.now().to_msg()
         self._pub_diag.publish(msg)
 

@@ -26,7 +26,6 @@ import contextlib
 import datetime as _dt
 import errno
 import os
-import sys
 import threading
 import time
 from dataclasses import dataclass, field
@@ -38,6 +37,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from nao_logger.bag_meta import FileEntry, TopicInfo, bag_metadata, embedded_record, write_metadata
 from nao_logger.mcap_file import McapFile
+from nao_logger.write_errors import WriteErrors, emit
 
 __all__ = ['Recorder', 'RecorderError', 'RecorderStats', 'TopicInfo', 'bag_name']
 
@@ -152,12 +152,7 @@ class Recorder:
         self._closed_counts: dict[int, int] = collections.defaultdict(int)   # topic id -> count in closed files
         self._recording = False
         self._flushed_at = 0.0
-        self._retry_at = 0.0
-        self._failing_since: float | None = None     # monotonic start of the current write-error episode
-        self._episode_errors = 0
-        self._episode_lost0 = 0
-        self._last_error_at = -1e9
-        self.last_error = ''
+        self.write_errors = WriteErrors(self.ERROR_BACKOFF_S)
         self.stats = RecorderStats()
         self._worker = threading.Thread(target=self._run, name='nao_logger_writer', daemon=True)
         self._worker.start()
@@ -199,6 +194,7 @@ class Recorder:
             self._files, self._file = [], None
             self._closed_counts = collections.defaultdict(int)
             self.stats = RecorderStats(bag=self._bag)
+            self.write_errors = WriteErrors(self.ERROR_BACKOFF_S)
             self._recording = True
             self._write_metadata()
         self.on_info(f'recording into {self._bag}')
@@ -250,7 +246,11 @@ class Recorder:
     @property
     def failing(self) -> bool:
         """True while writes fail (from the first error until a chunk reaches the disk again)."""
-        return self._failing_since is not None
+        return self.write_errors.failing
+
+    @property
+    def last_error(self) -> str:
+        return self.write_errors.last_error
 
     def flush(self, timeout_s: float = 5.0) -> bool:
         """Wait until the queue is empty (True) or the timeout passed (False)."""
@@ -310,7 +310,7 @@ class Recorder:
                     self._report(f'writer error: {type(err).__name__}: {err}')
             except Exception as again:  # noqa: BLE001 - last resort: the thread goes on
                 self._file = None
-                self._emit(self.on_error, f'writer error while handling {err!r}: {again!r}')
+                emit(self.on_error, f'writer error while handling {err!r}: {again!r}')
 
     def _drain(self) -> None:
         queue = self._queue
@@ -322,7 +322,7 @@ class Recorder:
                 continue
             if self._file is not None and self._should_split(t_ns):
                 self._close_file()
-            if self._file is None and (time.monotonic() < self._retry_at or not self._open_file()):
+            if self._file is None and (time.monotonic() < self.write_errors.retry_at or not self._open_file()):
                 self.stats.lost_on_error += 1
                 continue
             mcap = self._file.mcap
@@ -392,9 +392,8 @@ class Recorder:
             self._file_failed(err)
             return
         self._flushed_at = time.monotonic()
-        if self._write_metadata() and self._failing_since is not None and f.mcap.message_count \
-                and self._flushed_at - self._last_error_at >= self.ERROR_BACKOFF_S:
-            self._recovered()      # chunk and metadata on disk, and no error for a back-off period
+        if self._write_metadata() and f.mcap.message_count:
+            self.write_errors.written(self.stats.lost_on_error, self.on_info)
 
     def _close_file(self) -> None:
         f = self._file
@@ -425,35 +424,8 @@ class Recorder:
                      'the chunks written before stay readable')
 
     def _report(self, msg: str) -> None:
-        """A write error: the first of an episode is logged, later ones are counted; retry after a pause."""
-        now = time.monotonic()
-        self._retry_at = now + self.ERROR_BACKOFF_S
-        self._last_error_at = now
-        self.last_error = msg
-        self.stats.errors.append(msg)
-        del self.stats.errors[:-20]
-        if self._failing_since is None:
-            self._failing_since = now
-            self._episode_errors = 0
-            self._episode_lost0 = self.stats.lost_on_error
-            self.stats.error_episodes += 1
-            self._emit(self.on_error, f'{msg}; messages are dropped (counted) until writes succeed again, '
-                                      f'retrying every {self.ERROR_BACKOFF_S:g} s')
-        else:
-            self._episode_errors += 1
-
-    def _recovered(self) -> None:
-        """Chunks and metadata reach the disk again: one line closes the error episode."""
-        lost = self.stats.lost_on_error - self._episode_lost0
-        duration = time.monotonic() - self._failing_since
-        self._failing_since = None
-        self._emit(self.on_info, f'writing again after {duration:.1f} s of write errors: {lost} messages lost, '
-                                 f'{self._episode_errors} further errors')
-
-    @staticmethod
-    def _emit(callback: Callable[[str], None], msg: str) -> None:
-        """A log callback that raises must not end the writer thread."""
-        try:
-            callback(msg)
-        except Exception as err:  # noqa: BLE001 - e.g. a logger of a node being destroyed
-            print(f'[nao_logger] {msg} (log callback failed: {err!r})', file=sys.stderr)
+        """A write error (one log line per episode, see :mod:`nao_logger.write_errors`)."""
+        we = self.write_errors
+        we.backoff_s = self.ERROR_BACKOFF_S
+        we.report(msg, self.stats.lost_on_error, self.on_error)
+        self.stats.errors, self.stats.error_episodes = list(we.recent), we.episodes
