@@ -119,11 +119,13 @@ class SimBridgeNode(Node):
         self._sent_joints = False
         # Creation order = execution order of messages that are ready in the same wait:
         # stiffness and pushes before the position answer that triggers the step.
-        # trajectories arrive serialized: the point limit is checked before rclpy converts the points
-        self.create_subscription(JointTrajectory, '/joint_stiffness', self._on_stiffness, reliable, raw=True)
-        self.create_subscription(WrenchStamped, '/sim/push', self._on_push, reliable)
+        # Inputs stay shallow (a burst of bad messages is dropped in DDS, not queued); trajectories
+        # arrive serialized: the point limit is checked before rclpy converts the points.
+        inputs = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
+        self.create_subscription(JointTrajectory, '/joint_stiffness', self._on_stiffness, inputs, raw=True)
+        self.create_subscription(WrenchStamped, '/sim/push', self._on_push, inputs)
         self.create_service(Trigger, '/sim/start', self._on_start)
-        self.create_subscription(JointTrajectory, '/joint_commands', self._on_commands, reliable, raw=True)
+        self.create_subscription(JointTrajectory, '/joint_commands', self._on_commands, inputs, raw=True)
         self.create_service(Trigger, '/sim/reset', self._on_reset)
         self.sensor_msgs = SensorMessages(self.robot.joint_names, self.robot.fsr_names,
                                           c.gyro_axes, c.gyro_noise_std_rad_s ** 2,

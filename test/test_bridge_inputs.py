@@ -140,7 +140,11 @@ def test_bridge_rejects_bad_inputs_counts_them_and_keeps_standing(graph):
     wrench = WrenchStamped()
     wrench.wrench.force.x = wrench.wrench.force.y = 1e9
     push.publish(wrench)
-    graph.spin_until(lambda: False, 0.5)
+
+    def counters() -> dict[str, str]:
+        return {kv.key: kv.value for kv in diag[-1].values} if diag else {}
+    kinds = ('stiffness_range', 'negative_time_from_start', 'negative_stamp', 'too_many_points', 'push_force')
+    assert graph.spin_until(lambda: all(f'rejected_{k}' in counters() for k in kinds), 30.0), counters()
     t_burst = time.monotonic()
     limp = _traj(['LKneePitch'], [[-5.0]])
     for _ in range(2000):                                                     # as fast as possible
@@ -149,9 +153,8 @@ def test_bridge_rejects_bad_inputs_counts_them_and_keeps_standing(graph):
     t_end = _ns(com[-1].header.stamp) + 3_000_000_000
     assert graph.spin_until(lambda: _ns(com[-1].header.stamp) >= t_end, 60.0)   # 3 s of sim time
     assert not any(fallen[-300:]) and com[-1].point.z == pytest.approx(0.26, abs=0.01)   # still standing
-    assert graph.spin_until(lambda: int({kv.key: kv.value for kv in diag[-1].values}
-                                        .get('rejected_stiffness_range', 0)) >= 2, 20.0)
-    values = {kv.key: kv.value for kv in diag[-1].values}
+    assert graph.spin_until(lambda: int(counters()['rejected_stiffness_range']) >= 2, 20.0)
+    values = counters()
     assert values['rejected_negative_time_from_start'] == '1' and values['rejected_negative_stamp'] == '1'
     assert values['rejected_too_many_points'] == '1' and values['rejected_push_force'] == '1'
     assert values['mujoco_instabilities'] == '0'
