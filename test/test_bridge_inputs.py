@@ -39,8 +39,8 @@ def _kind(fn, *args) -> str:
 
 def test_point_limit_is_checked_before_any_point_is_converted():
     # ragged points: converting even one of them would raise 'point 0 has 2 positions'
-    msg = _traj(['HeadYaw'], [[0.0, 1.0]] * 100_000)
-    with pytest.raises(MessageError, match='100000 points exceed the DCM buffer limit 512') as info:
+    msg = _traj(['HeadYaw'], [[0.0, 1.0]] * 20_000)
+    with pytest.raises(MessageError, match='20000 points exceed the DCM buffer limit 512') as info:
         trajectory_command(msg)
     assert info.value.kind == 'too_many_points'
     assert len(trajectory_command(_traj(['HeadYaw'], [[0.1]] * 512)).values) == 512
