@@ -42,6 +42,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Int8
 
 from nao_logger.robot_tf import RobotTf, quat_from_matrices
+from nao_walk.interfaces.parameters import refuse_live_changes
 from nao_walk.interfaces import topics as W
 from nao_walk.interfaces.records import LipmRecord, RecordCodec, RecordError
 
@@ -73,6 +74,7 @@ class FoxgloveNode(Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__('nao_foxglove', **kwargs)
+        refuse_live_changes(self)      # parameters are read at start
         host = str(self.declare_parameter('host', '127.0.0.1').value)
         port = int(self.declare_parameter('port', 8765).value)
         self.period_ns = int(float(self.declare_parameter('tf_period_s', 0.02).value) * 1e9)

@@ -61,6 +61,7 @@ from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, Qo
 from diagnostic_msgs.msg import DiagnosticArray
 from std_srvs.srv import Trigger
 
+from nao_walk.interfaces.parameters import refuse_live_changes
 from nao_logger.health import recorder_status
 from nao_logger.recorder import Recorder, RecorderError
 from nao_logger.robot_tf import RobotRecorder
@@ -108,6 +109,7 @@ class LoggerNode(Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__('nao_logger', **kwargs)
+        refuse_live_changes(self)      # parameters are read at start
         defaults = _defaults()
         for key, value in defaults.items():
             if key in _ARRAY:

@@ -52,6 +52,7 @@ from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
+from nao_walk.interfaces.parameters import refuse_live_changes
 from nao_walk.description.resources import load_config
 from nao_walk.description.transforms import yaw_of_quaternion_wxyz
 from nao_walk.interfaces.discovery import default_to_localhost
@@ -77,6 +78,7 @@ class SimBridgeNode(Node):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__('sim_bridge', **kwargs)
+        refuse_live_changes(self)      # parameters are read at start
         defaults = load_config('sim')
         values: dict[str, Any] = {}
         for key, default in defaults.items():

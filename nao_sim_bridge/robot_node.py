@@ -32,6 +32,7 @@ from sensor_msgs.msg import Imu, JointState
 from trajectory_msgs.msg import JointTrajectory
 
 from nao_walk.description.resources import load_config
+from nao_walk.interfaces.parameters import refuse_live_changes
 from nao_walk.description.robot_model import JOINT_NAMES, RobotModel
 from nao_sim_bridge.dcm_engine import Channel
 from nao_walk.interfaces.stamps import ns_to_stamp
@@ -89,6 +90,7 @@ class RobotBridgeNode(Node):
 
     def __init__(self, name: str, section: str, hardware_id: str, **kwargs: Any) -> None:
         super().__init__(name, **kwargs)
+        refuse_live_changes(self)      # parameters are read at start
         cfg = load_config('robot_bridge')
         defaults = {**cfg['common'], **cfg[section]}
         self.params: dict[str, Any] = {}

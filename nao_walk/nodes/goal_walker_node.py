@@ -43,6 +43,7 @@ from nav_msgs.msg import Odometry, Path
 from rclpy.node import Node
 from std_srvs.srv import Trigger
 
+from nao_walk.interfaces.parameters import refuse_live_changes
 from nao_walk.description.resources import load_config
 from nao_walk.interfaces import topics as wt
 from nao_walk.interfaces.stamps import stamp_to_s
@@ -97,6 +98,7 @@ def goal_walker_parameters(node: Node) -> GoalConfig:
 class GoalWalkerNode(Node):
     def __init__(self, **node_kwargs) -> None:
         super().__init__('goal_walker', **node_kwargs)
+        refuse_live_changes(self)      # parameters are read at start
         self.cfg = goal_walker_parameters(self)
         self.robot: Pose2D | None = None
         self.follower: PathFollower | None = None

@@ -33,6 +33,7 @@ from std_msgs.msg import Bool, Float64
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
+from nao_walk.interfaces.parameters import refuse_live_changes
 from nao_walk.description.robot_model import JOINT_NAMES
 from nao_walk.interfaces.stamps import stamp_to_s
 from nao_walk.nodes.ros_io import CONTROL_QOS, spin_node, walk_config_parameters
@@ -46,6 +47,7 @@ from nao_walk.kinematics.whole_body_ik import WholeBodyIkError
 class KinematicsNode(Node):
     def __init__(self, local_chain: bool = False, **node_kwargs) -> None:
         super().__init__('kinematics', **node_kwargs)
+        refuse_live_changes(self)      # parameters are read at start
         cfg = walk_config_parameters(self, ('kinematics',))
         self.core = WalkKinematics(iterations=cfg.ik_iterations, tolerance_m=cfg.ik_tolerance_m)
         self.q_last = self.core.posture.copy()

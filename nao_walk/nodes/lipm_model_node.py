@@ -29,6 +29,7 @@ from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
+from nao_walk.interfaces.parameters import refuse_live_changes
 from nao_walk.interfaces import topics as wt
 from nao_walk.interfaces.records import GaitCommandRecord, LipmRecord, RecordCodec, RecordError
 from nao_walk.lipm import ComState, GaitCommand, PendulumOutput, Side
@@ -43,6 +44,7 @@ from nao_walk.strategies import STRATEGIES, make_walking_model
 class LipmModelNode(Node):
     def __init__(self, local_chain: bool = False, **node_kwargs) -> None:
         super().__init__('lipm_model', **node_kwargs)
+        refuse_live_changes(self)      # parameters are read at start
         cfg = walk_config_parameters(self, ('lipm', 'lipm_model'))
         self.strategy = self._strategy_parameter()
         self.model = self._make_model(cfg)

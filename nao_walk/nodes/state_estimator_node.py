@@ -33,6 +33,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Int8
 
+from nao_walk.interfaces.parameters import refuse_live_changes
 from nao_walk.interfaces import topics as wt
 from nao_walk.description import transforms as tf
 from nao_walk.interfaces.records import GaitCommandRecord, RecordCodec, RecordError
@@ -56,6 +57,7 @@ def _quat(rpy) -> Quaternion:
 class StateEstimatorNode(Node):
     def __init__(self, local_chain: bool = False, **node_kwargs) -> None:
         super().__init__('state_estimator', **node_kwargs)
+        refuse_live_changes(self)      # parameters are read at start
         cfg = walk_config_parameters(self, ('tilt_filter', 'com_filter', 'support', 'lipm'))
         self.estimator = StateEstimator(tilt_params=cfg.tilt, com_params=cfg.com_filter,
                                         support_params=cfg.support)

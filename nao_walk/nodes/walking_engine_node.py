@@ -40,6 +40,7 @@ from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64, String
 from std_srvs.srv import Trigger
 
+from nao_walk.interfaces.parameters import refuse_live_changes
 from nao_walk.description.names import DCM_CYCLE_S
 from nao_walk.estimation.fall_detector import FallDetector
 from nao_walk.gait.command_schedule import (CommandSchedule, CommandScheduleError, GaitRequest,
@@ -58,6 +59,7 @@ from nao_walk.nodes.ros_io import CONTROL_QOS, SCHEDULE_QOS, spin_node, walk_con
 class WalkingEngineNode(Node):
     def __init__(self, local_chain: bool = False, **node_kwargs) -> None:
         super().__init__('walking_engine', **node_kwargs)
+        refuse_live_changes(self)      # parameters are read at start
         cfg = walk_config_parameters(self, ('lipm', 'gait', 'swing', 'speed', 'fall'))
         self.fall = FallDetector(cfg.fall)
         self._imu_t: float | None = None
