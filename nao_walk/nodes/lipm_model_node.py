@@ -29,6 +29,7 @@ from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
+from nao_walk.interfaces.parameters import refuse_live_changes
 from nao_walk.interfaces import topics as wt
 from nao_walk.interfaces.records import GaitCommandRecord, LipmRecord, RecordCodec, RecordError
 from nao_walk.lipm import ComState, GaitCommand, PendulumOutput, Side
@@ -43,6 +44,7 @@ from nao_walk.strategies import STRATEGIES, make_walking_model
 class LipmModelNode(Node):
     def __init__(self, local_chain: bool = False, **node_kwargs) -> None:
         super().__init__('lipm_model', **node_kwargs)
+        refuse_live_changes(self)      # parameters are read at start
         cfg = walk_config_parameters(self, ('lipm', 'lipm_model'))
         self.strategy = self._strategy_parameter()
         self.model = self._make_model(cfg)
@@ -117,6 +119,11 @@ class LipmModelNode(Node):
             self._reject(f'walk/com_state (frame {msg.header.frame_id!r} or values)')
             return
         ns = stamp_to_ns(msg.header.stamp)
+        if self._last_com_ns is not None and ns < self._last_com_ns:
+            # the clock went back: sim_bridge was restarted; a phase timed on the old clock is void
+            self.get_logger().warning(f'time went back from {self._last_com_ns * 1e-9:.3f} s to '
+                                      f'{ns * 1e-9:.3f} s: pendulum model reset')
+            self.model.reset(side)
         self._last_com_ns = ns
         self._hold.offer(ns, lambda fresh: self._run_cycle(ns, com, side, fresh))
 

@@ -33,6 +33,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Int8
 
+from nao_walk.interfaces.parameters import refuse_live_changes
 from nao_walk.interfaces import topics as wt
 from nao_walk.description import transforms as tf
 from nao_walk.interfaces.records import GaitCommandRecord, RecordCodec, RecordError
@@ -56,6 +57,7 @@ def _quat(rpy) -> Quaternion:
 class StateEstimatorNode(Node):
     def __init__(self, local_chain: bool = False, **node_kwargs) -> None:
         super().__init__('state_estimator', **node_kwargs)
+        refuse_live_changes(self)      # parameters are read at start
         cfg = walk_config_parameters(self, ('tilt_filter', 'com_filter', 'support', 'lipm'))
         self.estimator = StateEstimator(tilt_params=cfg.tilt, com_params=cfg.com_filter,
                                         support_params=cfg.support)
@@ -86,6 +88,13 @@ class StateEstimatorNode(Node):
         entry = self._pending.setdefault(ns, {})
         entry[key] = value
         if len(entry) == 3:
+            if self._last_cycle_ns is not None and ns < self._last_cycle_ns:
+                # the clock went back (sim_bridge restarted): filters timed on the old clock restart
+                self.get_logger().warning(f'time went back from {self._last_cycle_ns * 1e-9:.3f} s '
+                                          f'to {ns * 1e-9:.3f} s: estimator filters restarted')
+                self.estimator.reset()
+                self._pending = {ns: entry}
+            self._last_cycle_ns = ns
             del self._pending[ns]
             for old in [k for k in self._pending if k < ns]:
                 del self._pending[old]     # incomplete older cycles: never completed
@@ -190,6 +199,7 @@ class StateEstimatorNode(Node):
 
     _last_other = None
     _reset_ns: int | None = None
+    _last_cycle_ns: int | None = None
 
 
 def main(args=None) -> int:
