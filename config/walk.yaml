@@ -52,8 +52,8 @@ lipm_model:
   max_overtime_s: 0.1           # past t_e without load transfer this long: switch anyway
 gait:
   max_forward_speed_mps: 0.20   # largest speed that walked 30 s on 3 of 3 noise seeds (bench/walk_speed.py; 0.25 falls)
-  # -0.15 walked 30 s on seeds 0/1/2 but reaches only -0.062..-0.070 m/s (-0.1: -0.016..-0.018;
-  # with the 0.03 constant apex the in-place drift added to it: -0.115..-0.123)
+  # -0.15 walked 30 s on seeds 0/1/2 at -0.115/-0.123/-0.122 m/s true (bench/walk_directions.py);
+  # part of it is the in-place drift (with the 0.02 + 0.15/m apex it reaches only -0.066)
   max_backward_speed_mps: 0.15
   max_side_speed_mps: 0.15
   max_yaw_rate_radps: 0.6
@@ -74,12 +74,11 @@ gait:
   speed_measure: com            # PI input: com (thesis: mean CoM velocity) | stride (step / phase)
 swing:
   # swing apex h = step_height_m + step_height_per_travel_m_per_m * (planar sole travel [m]).
-  # A constant 0.03 drifts -0.021 m/s backwards in place (seed 0); a constant 0.02 drifts
-  # -0.006 but scuffs the floor at 0.2 m/s (fell within 10 s). 0.02 + 0.15/m (0.032 at 0.2 m/s):
-  # in place -0.007/-0.008/-0.007 m/s, 0.2 m/s walks 0.201/0.215/0.207 (30 s, seeds 0/1/2,
-  # bench/walk_directions.py --cases 0,0,0 0.2,0,0)
-  step_height_m: 0.02
-  step_height_per_travel_m_per_m: 0.15
+  # 0.03 constant: in place drifts -0.021 m/s backwards (seed 0). 0.02 + 0.15/m: in place
+  # -0.007/-0.008/-0.007 m/s, 0.2 m/s 0.201/0.215/0.207 (30 s, seeds 0-2), but a frontal
+  # 1.5 N s push in place falls (5.65 s, seed 0) and -0.15 m/s reaches only -0.066: kept constant
+  step_height_m: 0.03
+  step_height_per_travel_m_per_m: 0.0
   reach_fraction: 0.9           # x/y/yaw target reached at 90 % of the phase, then held (0.8: 1 of 3 noise seeds survived 0.2 m/s, bench/walk_sweep.py)
   overtime_descent_mps: 0.1     # switch_on_load: waiting for load past t_e, the sole goes on down ...
   overtime_depth_m: 0.01        # ... at most this far below the floor
