@@ -68,7 +68,13 @@ def core_timing(sim_s: float) -> None:
     print(f'  kinematics      : {stats(t_kin)}   (whole-body IK, CoM iteration)')
 
 
-def graph_timing(sim_s: float, composed: bool = False) -> None:
+def cpu_s(pid: int) -> float:
+    """User + system CPU time of a process so far [s] (Linux /proc)."""
+    fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+
+
+def graph_timing(sim_s: float, composed: bool = False, profile: bool = False) -> None:
     import rclpy
     from rclpy.parameter import Parameter
     from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -82,12 +88,16 @@ def graph_timing(sim_s: float, composed: bool = False) -> None:
                ROS_LOG_DIR=str(tmp / 'log'), MUJOCO_GL='egl')
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     bindir = Path(sys.executable).parent
-    procs = []
+    procs, names = [], []
 
     def start(name, *params):
-        args = [str(bindir / name), '--ros-args'] + [x for p in params for x in ('-p', p)]
+        script = [str(bindir / name)]
+        if profile:      # cProfile writes <name>.prof when the node exits on SIGINT
+            script = [sys.executable, '-m', 'cProfile', '-o', str(tmp / f'{name}.prof')] + script
+        args = script + ['--ros-args'] + [x for p in params for x in ('-p', p)]
         out = open(tmp / f'{name}.log', 'w')
         procs.append(subprocess.Popen(args, env=env, stdout=out, stderr=subprocess.STDOUT))
+        names.append(name)
 
     for name in (('walking_controller',) if composed else
                  ('state_estimator', 'lipm_model', 'walking_engine', 'kinematics')):
@@ -95,6 +105,9 @@ def graph_timing(sim_s: float, composed: bool = False) -> None:
     rclpy.init(domain_id=domain)
     node = rclpy.create_node('bench_graph', parameter_overrides=[Parameter('use_sim_time',
                                                                             value=True)])
+    from rclpy.experimental import EventsExecutor     # spin_once only (see nodes.ros_io)
+    executor = EventsExecutor()
+    executor.add_node(node)
     qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                      reliability=ReliabilityPolicy.RELIABLE)
     js, cmd = {}, {}
@@ -109,25 +122,31 @@ def graph_timing(sim_s: float, composed: bool = False) -> None:
     try:
         t_wait = time.monotonic()
         while node.count_publishers('/joint_commands') < 1 and time.monotonic() - t_wait < 120:
-            rclpy.spin_once(node, timeout_sec=0.1)
+            executor.spin_once(timeout_sec=0.1)
         start('sim_bridge', 'startup_wait_s:=3.0')
         cli = node.create_client(Trigger, '/walk/start')
         cli.wait_for_service(timeout_sec=30)
         fut = cli.call_async(Trigger.Request())
-        rclpy.spin_until_future_complete(node, fut, timeout_sec=10)
+        executor.spin_until_future_complete(fut, timeout_sec=10)
         while not js and time.monotonic() - t_wait < 60:
-            rclpy.spin_once(node, timeout_sec=0.1)
+            executor.spin_once(timeout_sec=0.1)
         w0, s0 = time.perf_counter(), min(js)
+        cpu0 = [cpu_s(p.pid) for p in procs]
         while (max(js) - s0) * 1e-9 < sim_s and time.perf_counter() - w0 < 20 * sim_s:
-            rclpy.spin_once(node, timeout_sec=0.1)
+            executor.spin_once(timeout_sec=0.1)
         wall = time.perf_counter() - w0
         sim = (max(js) - s0) * 1e-9
+        cpu = [cpu_s(p.pid) - c for p, c in zip(procs, cpu0)]
         lat = [cmd[k] - js[k] for k in js if k in cmd and cmd[k] >= js[k]]
         mode = 'one walking_controller process' if composed else 'four node processes'
         print(f'graph in lockstep ({mode}): {sim:.1f} sim s in {wall:.1f} wall s -> real-time '
               f'factor {sim / wall:.2f}')
         print(f'  sensor->command latency through the 4 nodes: {stats(lat)}')
         print(f'  cycles answered: {len(lat)} of {len(js)} sensor cycles seen')
+        cycles = max(1.0, sim / 0.01)
+        print('  CPU per cycle [ms] (user+system, less sensitive to load than wall time): '
+              + ', '.join(f'{n} {c / cycles * 1e3:.2f}' for n, c in zip(names, cpu))
+              + f', sum {sum(cpu) / cycles * 1e3:.2f}')
     finally:
         for p in procs:
             p.send_signal(signal.SIGINT)
@@ -138,6 +157,11 @@ def graph_timing(sim_s: float, composed: bool = False) -> None:
                 p.kill()
         node.destroy_node()
         rclpy.shutdown()
+    if profile:
+        import pstats
+        for prof in sorted(tmp.glob('*.prof')):
+            print(f'--- profile of {prof.stem} (tottime) ---')
+            pstats.Stats(str(prof)).sort_stats('tottime').print_stats(20)
 
 
 def main() -> None:
@@ -147,13 +171,15 @@ def main() -> None:
     ap.add_argument('--skip-core', action='store_true')
     ap.add_argument('--composed', action='store_true',
                     help='the four nodes in one walking_controller process')
+    ap.add_argument('--profile', action='store_true',
+                    help='run the node processes under cProfile and print their tables')
     args = ap.parse_args()
     print(f'machine: {os.cpu_count()} cores; python {sys.version.split()[0]}; load average '
           f'{os.getloadavg()[0]:.1f}')
     if not args.skip_core:
         core_timing(args.sim_s)
     if not args.skip_graph:
-        graph_timing(args.sim_s, args.composed)
+        graph_timing(args.sim_s, args.composed, args.profile)
     print(f'load average after: {os.getloadavg()[0]:.1f}')
 
 

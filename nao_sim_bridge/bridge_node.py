@@ -438,6 +438,15 @@ class SimBridgeNode(Node):
 _STOP = {'requested': False}
 
 
+def _executor():
+    """rclpy's events executor: per message it costs a fraction of the default executor's wait
+    set rebuild, which dominated the bridge's cycle. Only ``spin_once`` is used (the Jazzy rclpy
+    7.1 events executor's ``spin()`` never ran a callback here); the default executor works the
+    same way with :meth:`SimBridgeNode.run` (tests use it)."""
+    from rclpy.experimental import EventsExecutor
+    return EventsExecutor()
+
+
 def _request_stop(signum, frame) -> None:
     # Only set a flag: raising from a signal handler while rclpy is inside a C++ call (e.g.
     # take_message) surfaces as a RuntimeError from pybind11 and a non-zero exit code.
@@ -457,7 +466,7 @@ def main(args: list[str] | None = None) -> None:
         rclpy.logging.get_logger('sim_bridge').fatal(f'bad configuration: {exc}')
         rclpy.try_shutdown()
         raise SystemExit(2) from None
-    executor = SingleThreadedExecutor()
+    executor = _executor()
     executor.add_node(node)
     try:
         node.run(executor)

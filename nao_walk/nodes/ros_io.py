@@ -1,13 +1,14 @@
 """Small rclpy helpers shared by the walking nodes (QoS, stamps, parameters, spinning)."""
 from __future__ import annotations
 
-from typing import Any, Callable
+import signal
+from typing import Any, Callable, Sequence
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
-from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
 
 from nao_walk.interfaces import qos
 
@@ -57,22 +58,55 @@ def walk_config_parameters(node: Node, sections: tuple[str, ...]):
     return WalkConfig.from_dict(cfg)
 
 
-def spin_node(factory: Callable[[], Node], args=None) -> int:
-    """Init rclpy, spin the node until SIGINT/shutdown, clean up; returns an exit code."""
-    rclpy.init(args=args)
-    node = None
+SPIN_POLL_S = 0.1     # longest wait of one spin_once: how soon a stop request is seen [s]
+
+
+def events_executor(context=None):
+    """rclpy's events executor (C++ event queue: no wait set rebuilt per callback, which in the
+    default executor costs more than the controller's math per message).
+
+    Only its ``spin_once`` is used: with the Jazzy rclpy 7.1 wheels its ``spin()`` never ran a
+    callback here (the process busy-waited and ignored SIGINT), while ``spin_once`` runs
+    subscriptions, services and node-clock (sim time) timers like the default executor."""
+    from rclpy.experimental import EventsExecutor
+    return EventsExecutor(context=context)
+
+
+def spin_nodes(factory: Callable[[], Sequence[Node]], args=None) -> int:
+    """Init rclpy, spin the nodes ``factory`` builds in one events executor until SIGINT/SIGTERM
+    or shutdown, clean up; returns an exit code.
+
+    A signal only sets a flag that the loop checks between waits: the context stays valid until
+    the running callback has finished, so a callback never publishes into a shut-down context."""
+    stop = {'requested': False}
+
+    def request_stop(signum, frame) -> None:
+        stop['requested'] = True
+
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    previous = {sig: signal.signal(sig, request_stop) for sig in (signal.SIGINT, signal.SIGTERM)}
+    executor = events_executor()
+    nodes: Sequence[Node] = ()
     try:
-        node = factory()
-        rclpy.spin(node)
+        nodes = factory()
+        for node in nodes:
+            executor.add_node(node)
+        while rclpy.ok() and not stop['requested']:
+            executor.spin_once(timeout_sec=SPIN_POLL_S)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except rclpy_implementation.RCLError:
-        # SIGINT/SIGTERM can shut the context down while the executor builds its wait set
-        if rclpy.ok():
-            raise
     finally:
-        if node is not None:
+        for node in nodes:
+            executor.remove_node(node)
+        executor.shutdown()
+        for node in nodes:
             node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
+        rclpy.try_shutdown()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
     return 0
+
+
+def spin_node(factory: Callable[[], Node], args=None) -> int:
+    """:func:`spin_nodes` for one node."""
+    return spin_nodes(lambda: (factory(),), args)

@@ -22,12 +22,9 @@ from __future__ import annotations
 
 from typing import Any, Callable
 
-import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-from rclpy.impl.implementation_singleton import rclpy_implementation
-
 from nao_walk.nodes.kinematics_node import KinematicsNode
 from nao_walk.nodes.lipm_model_node import LipmModelNode
+from nao_walk.nodes.ros_io import spin_nodes
 from nao_walk.nodes.state_estimator_node import StateEstimatorNode
 from nao_walk.nodes.walking_engine_node import WalkingEngineNode
 
@@ -72,27 +69,8 @@ class WalkingController:
 
 
 def main(args=None) -> int:
-    rclpy.init(args=args)
-    controller = None
-    executor = SingleThreadedExecutor()
-    try:
-        controller = WalkingController()
-        for node in controller.nodes:
-            executor.add_node(node)
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except rclpy_implementation.RCLError:
-        # SIGINT/SIGTERM can shut the context down while the executor builds its wait set
-        if rclpy.ok():
-            raise
-    finally:
-        executor.shutdown()
-        if controller is not None:
-            controller.destroy()
-        if rclpy.ok():
-            rclpy.shutdown()
-    return 0
+    # the nodes keep the hand-over chain alive (HandOver publishers), spin_nodes destroys them
+    return spin_nodes(lambda: WalkingController().nodes, args)
 
 
 if __name__ == '__main__':
