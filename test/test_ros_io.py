@@ -1,6 +1,7 @@
 """nao_walk.nodes.ros_io: QoS profiles and :func:`spin_nodes` (the events-executor spin loop of
 every walking node process) in a real child process: it runs subscriptions and a node-clock
-timer that follows /clock, and SIGINT/SIGTERM end it with exit code 0 and no error log."""
+timer that follows /clock, and SIGINT/SIGTERM end it with exit code 0 and no error log;
+:class:`SkipUnheard` converts a message only for a matched subscriber."""
 from __future__ import annotations
 
 import os
@@ -14,12 +15,12 @@ import pytest
 import rclpy
 from builtin_interfaces.msg import Time
 from rclpy.executors import SingleThreadedExecutor
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Int32
 
 from nao_walk.interfaces import qos
-from nao_walk.nodes.ros_io import CONTROL_QOS, qos_profile
+from nao_walk.nodes.ros_io import CONTROL_QOS, SkipUnheard, qos_profile, skip_unheard
 
 QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 
@@ -110,6 +111,44 @@ def test_spin_nodes_runs_callbacks_sim_time_timers_and_stops_cleanly(tmp_path, s
         if child.poll() is None:
             child.kill()
             child.wait()
+        ex.shutdown()
+        node.destroy_node()
+        rclpy.shutdown(context=ctx)
+
+
+def test_skip_unheard_publishes_only_to_matched_subscribers():
+    domain = random.randint(120, 220)
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=domain)
+    node = rclpy.create_node('skip_unheard_test', context=ctx)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(node)
+    try:
+        node.pub_volatile = node.create_publisher(Int32, '/heard', QOS)
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        node.pub_latched = node.create_publisher(Int32, '/latched', latched)
+        real = node.pub_volatile
+        skip_unheard(node)
+        assert isinstance(node.pub_volatile, SkipUnheard)
+        assert node.pub_latched.__class__.__name__ == 'Publisher'     # keeps its history
+        assert node.pub_volatile.topic_name == '/heard'
+        sent = []
+        real_publish = real.publish
+        real.publish = lambda msg: (sent.append(msg.data), real_publish(msg))
+        node.pub_volatile.publish(Int32(data=1))           # nobody listens: not converted
+        assert sent == []
+        got: list[int] = []
+        node.create_subscription(Int32, '/heard', lambda m: got.append(m.data), QOS)
+        end = time.monotonic() + 10.0
+        while real.get_subscription_count() == 0 and time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.02)
+        node.pub_volatile.publish(Int32(data=2))
+        end = time.monotonic() + 5.0
+        while not got and time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.02)
+        assert sent == [2] and got == [2]
+    finally:
         ex.shutdown()
         node.destroy_node()
         rclpy.shutdown(context=ctx)

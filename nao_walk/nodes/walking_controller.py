@@ -6,8 +6,8 @@ share one process and one executor, and the chain of one cycle is handed over in
 
     sensors (DDS) → state_estimator → lipm_model → walking_engine → kinematics → joint_commands
 
-Every chain message is still published (the logger, bag viewers and other processes see the
-same topics), but the next node of the chain gets it by a direct call right after the publish
+Every chain message is still published to matched subscribers (the logger, bag viewers and
+other processes see the same topics; nothing is converted for a topic nobody listens to), but the next node of the chain gets it by a direct call right after the publish
 instead of a DDS delivery and an executor wake-up: one cycle costs two process hops (bridge →
 controller → bridge) instead of five, and the order of the feedback (the engine's
 walk/gait_command before its walk/targets) holds by construction. Per cycle, in order: the
@@ -24,7 +24,7 @@ from typing import Any, Callable
 
 from nao_walk.nodes.kinematics_node import KinematicsNode
 from nao_walk.nodes.lipm_model_node import LipmModelNode
-from nao_walk.nodes.ros_io import spin_nodes
+from nao_walk.nodes.ros_io import SkipUnheard, spin_nodes
 from nao_walk.nodes.state_estimator_node import StateEstimatorNode
 from nao_walk.nodes.walking_engine_node import WalkingEngineNode
 
@@ -33,7 +33,7 @@ class HandOver:
     """A publisher that, after publishing, calls the in-process subscribers of its topic."""
 
     def __init__(self, publisher: Any, *handlers: Callable[[Any], None]) -> None:
-        self._publisher = publisher
+        self._publisher = SkipUnheard(publisher)      # the hand-over does not need DDS
         self._handlers = handlers
 
     def publish(self, msg: Any) -> None:
