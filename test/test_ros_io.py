@@ -1,6 +1,7 @@
 """nao_walk.nodes.ros_io: QoS profiles and :func:`spin_nodes` (the events-executor spin loop of
 every walking node process) in a real child process: it runs subscriptions and a node-clock
-timer that follows /clock, and SIGINT/SIGTERM end it with exit code 0 and no error log;
+timer that follows /clock, and SIGINT/SIGTERM end it with exit code 0 and no error log; a SIGINT
+that pybind11 turns into a RuntimeError inside take_message is a clean stop, other errors fail;
 :class:`SkipUnheard` converts a message only for a matched subscriber."""
 from __future__ import annotations
 
@@ -20,6 +21,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Int32
 
 from nao_walk.interfaces import qos
+from nao_walk.nodes import ros_io
 from nao_walk.nodes.ros_io import CONTROL_QOS, SkipUnheard, qos_profile, skip_unheard
 
 QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
@@ -50,6 +52,8 @@ class Echo(Node):
 
 sys.exit(spin_nodes(lambda: (Echo('echo_a', 1000), Echo('echo_b', 2000))))
 '''
+PYBIND11_TEXT = ('Unable to convert function return value to a Python type! The signature was\n'
+                 '\t(self: rclpy._rclpy_pybind11.Subscription, arg0: object, arg1: bool) -> object')
 
 
 def test_qos_profile_maps_the_interface_values():
@@ -152,3 +156,56 @@ def test_skip_unheard_publishes_only_to_matched_subscribers():
         ex.shutdown()
         node.destroy_node()
         rclpy.shutdown(context=ctx)
+
+
+class RaisingExecutor:
+    """Stands in for the events executor: its first spin_once raises ``exc``."""
+
+    def __init__(self, exc: BaseException) -> None:
+        self.exc = exc
+        self.nodes: list = []
+
+    def add_node(self, node) -> None:
+        self.nodes.append(node)
+
+    def remove_node(self, node) -> None:
+        self.nodes.remove(node)
+
+    def spin_once(self, timeout_sec=None) -> None:
+        raise self.exc
+
+    def shutdown(self) -> None:
+        pass
+
+
+@pytest.fixture
+def local_ros(monkeypatch):
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(random.randint(1, 100)))
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    yield
+    if rclpy.ok():
+        rclpy.shutdown()
+
+
+def _spin_raising(exc: BaseException, monkeypatch) -> tuple[list, object]:
+    nodes = []
+    monkeypatch.setattr(ros_io, 'events_executor', lambda context=None: RaisingExecutor(exc))
+
+    def factory():
+        nodes.append(rclpy.create_node('spin_probe'))
+        return nodes[-1]
+    return nodes, lambda: ros_io.spin_node(factory, [])
+
+
+def test_interrupt_inside_take_message_exits_0_and_cleans_up(local_ros, monkeypatch):
+    nodes, run = _spin_raising(RuntimeError(PYBIND11_TEXT), monkeypatch)
+    assert run() == 0
+    assert not rclpy.ok()                                   # context shut down
+    with pytest.raises(Exception):
+        nodes[0].get_name()                                 # node destroyed
+
+
+def test_other_runtime_errors_still_fail(local_ros, monkeypatch):
+    _, run = _spin_raising(RuntimeError('a real bug'), monkeypatch)
+    with pytest.raises(RuntimeError, match='a real bug'):
+        run()

@@ -12,6 +12,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.signals import SignalHandlerOptions
 
 from nao_walk.interfaces import qos
+from nao_walk.interfaces.discovery import default_to_localhost
 
 
 def qos_profile(values: qos.QosValues) -> QoSProfile:
@@ -59,6 +60,12 @@ def walk_config_parameters(node: Node, sections: tuple[str, ...]):
     return WalkConfig.from_dict(cfg)
 
 
+def _interrupted(exc: BaseException) -> bool:
+    """The error is a KeyboardInterrupt that pybind11 turned into a RuntimeError."""
+    return ('Unable to convert function return value' in str(exc) or 'KeyboardInterrupt' in str(exc)
+            or isinstance(exc.__cause__ or exc.__context__, KeyboardInterrupt))
+
+
 class SkipUnheard:
     """A volatile publisher that converts and sends a message only while a subscription is
     matched. DDS drops a volatile message no reader is matched to, so what subscribers receive
@@ -100,8 +107,9 @@ def events_executor(context=None):
 
 
 def spin_nodes(factory: Callable[[], Sequence[Node]], args=None) -> int:
-    """Init rclpy, spin the nodes ``factory`` builds in one events executor until SIGINT/SIGTERM
-    or shutdown, clean up; returns an exit code. Their publishers skip unheard messages
+    """Init rclpy (localhost discovery unless the environment says otherwise), spin the nodes
+    ``factory`` builds in one events executor until SIGINT/SIGTERM or shutdown, clean up;
+    returns an exit code. Their publishers skip unheard messages
     (:func:`skip_unheard`).
 
     A signal only sets a flag that the loop checks between waits: the context stays valid until
@@ -111,6 +119,7 @@ def spin_nodes(factory: Callable[[], Sequence[Node]], args=None) -> int:
     def request_stop(signum, frame) -> None:
         stop['requested'] = True
 
+    default_to_localhost()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     previous = {sig: signal.signal(sig, request_stop) for sig in (signal.SIGINT, signal.SIGTERM)}
     executor = events_executor()
@@ -124,6 +133,11 @@ def spin_nodes(factory: Callable[[], Sequence[Node]], args=None) -> int:
             executor.spin_once(timeout_sec=SPIN_POLL_S)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RuntimeError as exc:
+        # an interrupt inside a C++ call (take_message converting a message) can surface as
+        # pybind11's "Unable to convert function return value" RuntimeError
+        if rclpy.ok() and not _interrupted(exc):
+            raise
     finally:
         for node in nodes:
             executor.remove_node(node)
