@@ -89,7 +89,11 @@ def test_graph_commands_equal_the_in_process_commands(recorded):
                   if not replay([s for s in complete if c <= s <= seen + 100_000_000])),
                  candidates[0])
     stamps = [s for s in complete if s >= first]
-    assert all(s in commands for s in stamps if s >= seen), 'a cycle was not answered'
+    # the recorder stops when the sim time reaches WALK_S: the answer of the last cycle can still
+    # be on its way then (the bridge counts it), so cycles after the last recorded one are not
+    # judged
+    last = max(commands)
+    assert all(s in commands for s in stamps if seen <= s <= last), 'a cycle was not answered'
     assert 'walking' in [states.get(s) for s in stamps], sorted(set(states.values()))
     mismatch = replay(stamps)
     assert not mismatch, (f'{len(mismatch)} of {len(stamps)} cycles differ, first '
