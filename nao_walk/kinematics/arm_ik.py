@@ -27,6 +27,7 @@ from typing import Optional
 
 import numpy as np
 
+from nao_walk.description.transforms import rotation_angle_between
 from nao_walk.kinematics.arm_circle import (CIRCLE_SAMPLES, REFINE_ROUNDS, REFINE_SAMPLES,
                                  circle_position)
 from nao_walk.kinematics.arm_geometry import (ARM_JOINTS, GRIPPER_FRAMES, POINTS, SIDES, WRIST_FRAMES,
@@ -133,7 +134,7 @@ class ArmIk:
         pose = g.forward(angles, point)
         pos_err = float(np.linalg.norm(pose[:3, 3] - target))
         dir_err = 0.0 if dir_t is None else _angle(pose[:3, 0], dir_t)
-        rot_err = 0.0 if rot_t is None else _rotation_angle(pose[:3, :3], rot_t)
+        rot_err = 0.0 if rot_t is None else rotation_angle_between(pose[:3, :3], rot_t)
         in_limits = bool(np.all(angles >= g.lower) and np.all(angles <= g.upper))
         reachable = bool(exact and in_limits and pos_err <= POSITION_TOL_M)
         return ArmIkResult(angles=angles, reachable=reachable,
@@ -184,10 +185,3 @@ def _gripper(g: ArmGeometry, target: np.ndarray, dir_t: Optional[np.ndarray],
 def _angle(a: np.ndarray, b: np.ndarray) -> float:
     """Angle [rad] between the vectors ``a`` and ``b``."""
     return math.atan2(float(np.linalg.norm(np.cross(a, b))), float(a @ b))
-
-
-def _rotation_angle(a: np.ndarray, b: np.ndarray) -> float:
-    """Angle [rad] of the rotation aᵀ·b (3×3 each)."""
-    rel = a.T @ b
-    skew = np.array([rel[2, 1] - rel[1, 2], rel[0, 2] - rel[2, 0], rel[1, 0] - rel[0, 1]])
-    return math.atan2(0.5 * float(np.linalg.norm(skew)), 0.5 * (float(np.trace(rel)) - 1.0))
