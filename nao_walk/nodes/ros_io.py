@@ -1,13 +1,15 @@
 """Small rclpy helpers shared by the walking nodes (QoS, stamps, parameters, spinning)."""
 from __future__ import annotations
 
-from typing import Any, Callable
+import signal
+from typing import Any, Callable, Sequence
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
-from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
+from rclpy.publisher import Publisher
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
 
 from nao_walk.interfaces import qos
 from nao_walk.interfaces.discovery import default_to_localhost
@@ -64,29 +66,90 @@ def _interrupted(exc: BaseException) -> bool:
             or isinstance(exc.__cause__ or exc.__context__, KeyboardInterrupt))
 
 
-def spin_node(factory: Callable[[], Node], args=None) -> int:
-    """Init rclpy (localhost discovery unless the environment says otherwise), spin the node until
-    SIGINT/shutdown, clean up; returns an exit code."""
+class SkipUnheard:
+    """A volatile publisher that converts and sends a message only while a subscription is
+    matched. DDS drops a volatile message no reader is matched to, so what subscribers receive
+    is unchanged; the conversion to C is what is saved (15 µs for a Float64, 100 µs for an
+    Odometry with its covariances, against 2.5 µs for the matched count)."""
+
+    def __init__(self, publisher: Publisher) -> None:
+        self._publisher = publisher
+
+    def publish(self, msg: Any) -> None:
+        if self._publisher.get_subscription_count() > 0:
+            self._publisher.publish(msg)
+
+    def __getattr__(self, name: str) -> Any:       # topic_name, get_subscription_count, ...
+        return getattr(self._publisher, name)
+
+
+def skip_unheard(node: Node) -> None:
+    """Wrap every volatile publisher attribute of ``node`` in :class:`SkipUnheard` (transient
+    local ones keep their history for late subscribers and stay as they are)."""
+    for name, value in list(vars(node).items()):
+        if (isinstance(value, Publisher)
+                and value.qos_profile.durability != DurabilityPolicy.TRANSIENT_LOCAL):
+            setattr(node, name, SkipUnheard(value))
+
+
+SPIN_POLL_S = 0.1     # longest wait of one spin_once: how soon a stop request is seen [s]
+
+
+def events_executor(context=None):
+    """rclpy's events executor (C++ event queue: no wait set rebuilt per callback, which in the
+    default executor costs more than the controller's math per message).
+
+    Only its ``spin_once`` is used: with the Jazzy rclpy 7.1 wheels its ``spin()`` never ran a
+    callback here (the process busy-waited and ignored SIGINT), while ``spin_once`` runs
+    subscriptions, services and node-clock (sim time) timers like the default executor."""
+    from rclpy.experimental import EventsExecutor
+    return EventsExecutor(context=context)
+
+
+def spin_nodes(factory: Callable[[], Sequence[Node]], args=None) -> int:
+    """Init rclpy (localhost discovery unless the environment says otherwise), spin the nodes
+    ``factory`` builds in one events executor until SIGINT/SIGTERM or shutdown, clean up;
+    returns an exit code. Their publishers skip unheard messages
+    (:func:`skip_unheard`).
+
+    A signal only sets a flag that the loop checks between waits: the context stays valid until
+    the running callback has finished, so a callback never publishes into a shut-down context."""
+    stop = {'requested': False}
+
+    def request_stop(signum, frame) -> None:
+        stop['requested'] = True
+
     default_to_localhost()
-    rclpy.init(args=args)
-    node = None
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    previous = {sig: signal.signal(sig, request_stop) for sig in (signal.SIGINT, signal.SIGTERM)}
+    executor = events_executor()
+    nodes: Sequence[Node] = ()
     try:
-        node = factory()
-        rclpy.spin(node)
+        nodes = factory()
+        for node in nodes:
+            skip_unheard(node)
+            executor.add_node(node)
+        while rclpy.ok() and not stop['requested']:
+            executor.spin_once(timeout_sec=SPIN_POLL_S)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except rclpy_implementation.RCLError:
-        # SIGINT/SIGTERM can shut the context down while the executor builds its wait set
-        if rclpy.ok():
-            raise
     except RuntimeError as exc:
-        # SIGINT inside a C++ call (take_message converting a message) surfaces as pybind11's
-        # "Unable to convert function return value" RuntimeError instead of KeyboardInterrupt
+        # an interrupt inside a C++ call (take_message converting a message) can surface as
+        # pybind11's "Unable to convert function return value" RuntimeError
         if rclpy.ok() and not _interrupted(exc):
             raise
     finally:
-        if node is not None:
+        for node in nodes:
+            executor.remove_node(node)
+        executor.shutdown()
+        for node in nodes:
             node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
+        rclpy.try_shutdown()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
     return 0
+
+
+def spin_node(factory: Callable[[], Node], args=None) -> int:
+    """:func:`spin_nodes` for one node."""
+    return spin_nodes(lambda: (factory(),), args)
