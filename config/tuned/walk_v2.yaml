@@ -1,3 +1,5 @@
+# NOT shipped: this best candidate still falls at 0.3 m/s (and at 0.25 m/s after 8.3 s, seed 0, 20 s);
+# kept as the record of the run below (trials: bench/results/tune_v2_trials.csv, not in git).
 # Tuned walking parameters: a partial config/walk.yaml (same sections and keys), applied
 # on top of it (WalkConfig.load(overrides) / ROS parameter config_overlay).
 # Produced by: bench/tune.py --evaluations 96 --population 8 --sigma 0.25 --seeds 0 1 --phases 0.5 --push 0 --vx 0.3 --duration 10 --space config/tuned/space_v2.yaml --jobs 1 --csv bench/results/tune_v2_trials.csv --out config/tuned/walk_v2.yaml
