@@ -32,6 +32,7 @@ import math
 from dataclasses import dataclass, field, replace
 from enum import Enum
 
+from nao_walk.gait.command_envelope import EnvelopeLimits, limit_command
 from nao_walk.lipm import phase as lipm
 from nao_walk.lipm.phase import ComState, LipmParams, Side, Status, Step, StepCommand
 from nao_walk.lipm.pendulum_model import GaitCommand, GaitMode, PendulumOutput, inverse_step
@@ -189,19 +190,20 @@ class WalkingEngine:
 
     # --- commands -------------------------------------------------------------------------
     def set_command(self, vx: float, vy: float = 0.0, wz: float = 0.0) -> CommandResult:
-        """Set the commanded velocity; NaN/inf -> ignored, out of range -> clamped."""
+        """Set the commanded velocity; NaN/inf -> ignored, outside the walkable envelope
+        (:mod:`nao_walk.gait.command_envelope`) -> scaled onto it."""
         vals = (vx, vy, wz)
         if not all(isinstance(v, (int, float)) and math.isfinite(v) for v in vals):
             return CommandResult(False, False, 'non-finite command ignored', self.cmd_target)
         g = self.gp
-        c = StepCommand(min(max(float(vx), -g.max_backward_speed_mps), g.max_forward_speed_mps),
-                        min(max(float(vy), -g.max_side_speed_mps), g.max_side_speed_mps),
-                        min(max(float(wz), -g.max_yaw_rate_radps), g.max_yaw_rate_radps))
-        clamped = (c.vx, c.vy, c.wz) != tuple(float(v) for v in vals)
+        limits = EnvelopeLimits(g.max_forward_speed_mps, g.max_backward_speed_mps,
+                                g.max_side_speed_mps, g.max_yaw_rate_radps)
+        (cx, cy, cw), clamped = limit_command(float(vx), float(vy), float(wz), limits)
+        c = StepCommand(cx, cy, cw)
         self.cmd_target = c
         if self.gp.auto_start and self.state == GaitState.STAND and any(vals):
             self._start_requested = True
-        return CommandResult(True, clamped, 'clamped to limits' if clamped else '', c)
+        return CommandResult(True, clamped, 'limited to the walkable envelope' if clamped else '', c)
 
     def request_start(self) -> None:
         if self.state == GaitState.STAND:
