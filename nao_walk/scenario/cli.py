@@ -61,7 +61,8 @@ __all__ = ['STARTUP_TIMEOUT_S', 'STALL_S', 'SETTLE_S', 'PROGRESS_EVERY_S', 'CMD_
 
 STARTUP_TIMEOUT_S = 60.0  # wall time for the graph to come up [s]
 STALL_S = 30.0      # wall time without any ground-truth cycle -> failure (sim clock stalled)
-SETTLE_S = 1.0      # wall time after the graph is discovered, so every reader/writer pair matches
+SETTLE_S = 3.0      # wall time after the graph is discovered, so every reader/writer pair matches
+# (discovery is seen from here, matching of the inner links is not; 1 s was too short under load)
 
 
 def _ready(node: Node, graph: Graph, held: bool) -> str | None:
