@@ -13,6 +13,7 @@ import math
 import numpy as np
 
 from nao_walk.kinematics.arm_circle import circle_angles
+from nao_walk.kinematics.box_lm import box_lm
 from nao_walk.kinematics.arm_geometry import ArmGeometry, rot
 
 
@@ -68,29 +69,4 @@ def lm_position(g: ArmGeometry, q, target: np.ndarray, point: str, lo: np.ndarra
                          a[:, 0] * d[:, 1] - a[:, 1] * d[:, 0]])
         return p - target, cols
 
-    q = np.clip(np.asarray(q, dtype=float), lo, hi)
-    r, j = jac(q)
-    cost, lam = float(r @ r), 1e-3
-    for _ in range(iterations):
-        grad = j.T @ r
-        act = ~((q <= lo + 1e-12) & (grad > 0.0)) & ~((q >= hi - 1e-12) & (grad < 0.0))
-        if not act.any():
-            break
-        ja = j[:, act]
-        h = ja.T @ ja
-        step = -np.linalg.solve(h + lam * (np.diag(np.diag(h)) + 1e-9 * np.eye(len(h))), ja.T @ r)
-        qn = q.copy()
-        qn[act] += step
-        qn = np.clip(qn, lo, hi)
-        rn, jn = jac(qn)
-        cn = float(rn @ rn)
-        if cn < cost:
-            done = cost - cn < 1e-12 * cost or np.abs(qn - q).max() < 1e-12
-            q, r, j, cost, lam = qn, rn, jn, cn, max(lam * 0.3, 1e-9)
-            if done:
-                break
-        else:
-            lam *= 10.0
-            if lam > 1e8:
-                break
-    return q, cost
+    return box_lm(jac, np.asarray(q, dtype=float), lo, hi, iterations, tol=1e-12, floor=0.0)

@@ -20,6 +20,7 @@ from typing import Sequence
 
 import numpy as np
 
+from nao_walk.kinematics.box_lm import box_lm
 from nao_walk.kinematics.leg_geometry import LegGeometry, Rot9, Vec3, clamp, mul, rotation_angle
 
 MAX_REFINED_SEEDS = 4
@@ -120,36 +121,11 @@ def refine(g: LegGeometry, seed: Sequence[float], rot_t: Rot9, pos_t: Vec3, rho:
     """Box-constrained Levenberg–Marquardt on the leg angles [rad] from ``seed`` (clamped to the
     limits; HipYawPitch frozen if ``fixed_hyp``); the cost never increases."""
     lo, hi = np.array(g.lower), np.array(g.upper)
-    q = np.clip(np.array(seed, dtype=float), lo, hi)
-    res, jac = residual(g, q.tolist(), rot_t, pos_t, rho, fixed_hyp)
-    cost_ = float(res @ res)
-    lam = 1e-3
     free = np.ones(6, dtype=bool)
     free[0] = not fixed_hyp
-    for _ in range(iterations):
-        grad = jac.T @ res
-        act = free & ~((q <= lo + 1e-12) & (grad > 0.0)) & ~((q >= hi - 1e-12) & (grad < 0.0))
-        if not act.any():
-            break
-        ja = jac[:, act]
-        h = ja.T @ ja
-        step = -np.linalg.solve(h + lam * (np.diag(np.diag(h)) + 1e-9 * np.eye(h.shape[0])),
-                                ja.T @ res)
-        qn = q.copy()
-        qn[act] += step
-        qn = np.clip(qn, lo, hi)
-        res_n, jac_n = residual(g, qn.tolist(), rot_t, pos_t, rho, fixed_hyp)
-        cost_n = float(res_n @ res_n)
-        if cost_n < cost_:
-            done = cost_ - cost_n < 1e-16 * max(1.0, cost_) or np.abs(qn - q).max() < 1e-12
-            q, res, jac, cost_ = qn, res_n, jac_n, cost_n
-            lam = max(lam * 0.3, 1e-9)
-            if done:
-                break
-        else:
-            lam *= 10.0
-            if lam > 1e8:
-                break
+    q, _ = box_lm(lambda qq: residual(g, qq.tolist(), rot_t, pos_t, rho, fixed_hyp),
+                  np.array(seed, dtype=float), lo, hi, iterations, free=free, tol=1e-16,
+                  floor=1.0)
     return q.tolist()
 
 
