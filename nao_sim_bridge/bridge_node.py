@@ -127,7 +127,8 @@ class SimBridgeNode(Node):
         self.create_subscription(JointTrajectory, '/joint_stiffness', self._on_stiffness, inputs, raw=True)
         self.create_subscription(WrenchStamped, '/sim/push', self._on_push, inputs)
         self.create_service(Trigger, '/sim/start', self._on_start)
-        self.create_subscription(JointTrajectory, '/joint_commands', self._on_commands, inputs, raw=True)
+        self.sub_commands = self.create_subscription(JointTrajectory, '/joint_commands',
+                                                     self._on_commands, inputs, raw=True)
         self.create_service(Trigger, '/sim/reset', self._on_reset)
         self.sensor_msgs = SensorMessages(self.robot.joint_names, self.robot.fsr_names,
                                           c.gyro_axes, c.gyro_noise_std_rad_s ** 2,
@@ -439,6 +440,13 @@ class SimBridgeNode(Node):
         self.get_logger().info('holding cycle 0 until /sim/start')
         while not self._start_requested and rclpy.ok() and not _STOP['requested']:
             executor.spin_once(timeout_sec=0.05)
+        # the caller sees discovery, not matching: both ends of the chain at this bridge must be
+        # matched too, or cycle 0 is lost on the way and stepped unanswered (bounded wait)
+        deadline = time.monotonic() + max(self._startup_wait_s, 10.0)
+        while (not (self._sensors_matched() and self.sub_commands.get_publisher_count() > 0
+                    and self.count_publishers('/joint_commands') <= self.sub_commands.get_publisher_count())
+               and time.monotonic() < deadline and not _STOP['requested']):
+            executor.spin_once(timeout_sec=0.02)
         self.get_logger().info('/sim/start: starting lockstep')
 
     def wait_for_controller(self, executor: SingleThreadedExecutor, timeout_s: float) -> bool:
