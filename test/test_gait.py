@@ -112,8 +112,12 @@ def test_command_validation_and_clamping():
     r = e.set_command(1e9, -1e9, 50.0)
     assert r.accepted and r.clamped
     gp = GaitParams()
-    assert (r.command.vx, r.command.vy, r.command.wz) == (
-        gp.max_forward_speed_mps, -gp.max_side_speed_mps, gp.max_yaw_rate_radps)
+    # every axis beyond its limit: the per-axis maxima scaled onto the walkable envelope
+    s3 = math.sqrt(3.0)
+    assert (r.command.vx, r.command.vy, r.command.wz) == pytest.approx(
+        (gp.max_forward_speed_mps / s3, -gp.max_side_speed_mps / s3, gp.max_yaw_rate_radps / s3))
+    r = e.set_command(1e9, 0.0, 0.0)
+    assert r.clamped and r.command.vx == gp.max_forward_speed_mps   # one axis: its limit
     assert e.state == GaitState.STAND   # auto_start off
     # ramps: vx rises by at most accel * dt per cycle
     e.request_start()
