@@ -277,7 +277,11 @@ def test_full_disk_is_reported_and_recording_resumes(ros):
         assert 'writing again after' in log and 'severity' not in log and 'Traceback' not in log
         bag = _bags(fs)[0]
         got = [int(m[2].data[:6]) for m in _messages(bag)]
-        assert got[:100] == list(range(100)) and got[-50:] == list(range(2000, 2050))
+        # the first batch goes out right after matching: on a loaded machine the first few can
+        # arrive before the logger records the topic (seen in CI: 0..7); what follows is complete
+        first = got[:got.index(99) + 1]
+        assert first == list(range(first[0], 100)) and first[0] <= 10
+        assert got[-50:] == list(range(2000, 2050))
     finally:
         if proc is not None and proc.poll() is None:
             T.stop(proc, signal.SIGKILL)

@@ -266,7 +266,7 @@ class GoalWalkerNode(Node):
 
 
 def main(args=None) -> int:
-    return spin_node(GoalWalkerNode, args)
+    return spin_node(GoalWalkerNode, args, events=False)
 
 
 if __name__ == '__main__':

@@ -5,7 +5,7 @@ import signal
 from typing import Any, Callable, Sequence
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.publisher import Publisher
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -106,7 +106,7 @@ def events_executor(context=None):
     return EventsExecutor(context=context)
 
 
-def spin_nodes(factory: Callable[[], Sequence[Node]], args=None) -> int:
+def spin_nodes(factory: Callable[[], Sequence[Node]], args=None, events: bool = True) -> int:
     """Init rclpy (localhost discovery unless the environment says otherwise), spin the nodes
     ``factory`` builds in one events executor until SIGINT/SIGTERM or shutdown, clean up;
     returns an exit code. Their publishers skip unheard messages
@@ -122,7 +122,10 @@ def spin_nodes(factory: Callable[[], Sequence[Node]], args=None) -> int:
     default_to_localhost()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     previous = {sig: signal.signal(sig, request_stop) for sig in (signal.SIGINT, signal.SIGTERM)}
-    executor = events_executor()
+    # events=False: the default executor, for nodes that call services (with these wheels the
+    # events executor's spin_once failed with "SystemError: null argument to internal routine"
+    # in goal_walker, which calls /walk/start and /walk/stop)
+    executor = events_executor() if events else SingleThreadedExecutor()
     nodes: Sequence[Node] = ()
     try:
         nodes = factory()
@@ -150,6 +153,6 @@ def spin_nodes(factory: Callable[[], Sequence[Node]], args=None) -> int:
     return 0
 
 
-def spin_node(factory: Callable[[], Node], args=None) -> int:
+def spin_node(factory: Callable[[], Node], args=None, events: bool = True) -> int:
     """:func:`spin_nodes` for one node."""
-    return spin_nodes(lambda: (factory(),), args)
+    return spin_nodes(lambda: (factory(),), args, events)
