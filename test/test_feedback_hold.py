@@ -13,6 +13,13 @@ class Recorder:
         self.hold.offer(k * MS, lambda fresh: self.ran.append((k, fresh, self.hold.feedback_ns)))
 
 
+def _in_time(r: Recorder, n: int) -> None:
+    """Cycles 0..n-1, each answered by its feedback before the next."""
+    for k in range(n):
+        r.offer(k)
+        r.hold.feedback(k * MS)
+
+
 def test_cycles_run_at_once_while_feedback_is_in_time():
     r = Recorder(FeedbackHold())
     for k in range(5):
@@ -25,9 +32,7 @@ def test_cycles_run_at_once_while_feedback_is_in_time():
 
 def test_a_cycle_ahead_of_its_feedback_runs_when_the_feedback_arrives():
     r = Recorder(FeedbackHold())
-    for k in range(3):
-        r.offer(k)
-        r.hold.feedback(k * MS)
+    _in_time(r, 3)
     r.offer(3)
     r.offer(4)             # arrives before the feedback of cycle 3
     assert [c for c, _, _ in r.ran] == [0, 1, 2, 3] and r.hold.holding
@@ -38,9 +43,7 @@ def test_a_cycle_ahead_of_its_feedback_runs_when_the_feedback_arrives():
 
 def test_a_lost_feedback_delays_by_one_cycle_at_most_then_nothing_is_held():
     r = Recorder(FeedbackHold())
-    for k in range(3):
-        r.offer(k)
-        r.hold.feedback(k * MS)
+    _in_time(r, 3)
     r.offer(3)             # the feedback of 3 is lost
     r.offer(4)             # held
     r.offer(5)             # 4 runs stale first; the chain is broken so 5 runs at once
@@ -63,9 +66,7 @@ def test_nothing_is_held_before_the_first_feedback():
 
 def test_a_clock_restart_forgets_the_chain_and_drops_the_held_cycle():
     r = Recorder(FeedbackHold())
-    for k in range(3):
-        r.offer(k)
-        r.hold.feedback(k * MS)
+    _in_time(r, 3)
     r.offer(3)
     r.offer(4)             # held
     r.offer(0)             # /sim/reset: stamps start again
@@ -75,9 +76,7 @@ def test_a_clock_restart_forgets_the_chain_and_drops_the_held_cycle():
 
 def test_without_hold_a_late_feedback_is_only_counted():
     r = Recorder(FeedbackHold(hold=False))
-    for k in range(3):
-        r.offer(k)
-        r.hold.feedback(k * MS)
+    _in_time(r, 3)
     r.offer(3)
     r.offer(4)             # the feedback of 3 is late: runs at once with that of 2
     assert r.ran[-1] == (4, False, 2 * MS) and not r.hold.holding
