@@ -254,6 +254,13 @@ def test_full_disk_is_reported_and_recording_resumes(ros):
             for i in range(first, first + n):
                 pub.publish(String(data=f'{i:06d}' + 'x' * 2000))
                 ex.spin_once(timeout_sec=0.005)
+        # warm up until the logger has written a message, so the first counted batch is complete
+        # (a writer can match before the logger's reader has matched it; seen in CI: 12 lost)
+        def written() -> int:
+            return int({kv.key: kv.value for kv in health[-1].values}['written']) if health else 0
+        assert T.wait_until(lambda: written() > 0, 20.0,
+                            step=lambda: (pub.publish(String(data='warm-up')), ex.spin_once(timeout_sec=0.05))), \
+            'the logger recorded nothing'
         send(0, 100)
         time.sleep(0.5)
         ballast = T.fill_filesystem(fs)
@@ -276,11 +283,8 @@ def test_full_disk_is_reported_and_recording_resumes(ros):
         assert log.count('No space left') == 1, log                     # one line for the episode
         assert 'writing again after' in log and 'severity' not in log and 'Traceback' not in log
         bag = _bags(fs)[0]
-        got = [int(m[2].data[:6]) for m in _messages(bag)]
-        # the first batch goes out right after matching: on a loaded machine the first few can
-        # arrive before the logger records the topic (seen in CI: 0..7); what follows is complete
-        first = got[:got.index(99) + 1]
-        assert first == list(range(first[0], 100)) and first[0] <= 10
+        got = [int(m[2].data[:6]) for m in _messages(bag) if m[2].data[:6].isdigit()]
+        assert got[:100] == list(range(100))
         assert got[-50:] == list(range(2000, 2050))
     finally:
         if proc is not None and proc.poll() is None:
