@@ -27,6 +27,8 @@ from pathlib import Path
 
 import yaml
 
+from nao_walk.description.names import DCM_CYCLE_S
+
 NODES = ('sim_bridge', 'state_estimator', 'lipm_model', 'walking_engine', 'kinematics',
          'nao_logger')
 # (vx [m/s], vy [m/s], wz [rad/s]) cycled every segment; within the shipped limits
@@ -35,6 +37,7 @@ COMMANDS = ((0.15, 0.0, 0.0), (0.1, 0.0, 0.3), (0.0, 0.04, 0.0), (0.0, 0.0, 0.0)
 PROGRESS = re.compile(r'^\[t = +([0-9.]+) s\]')
 PAGE_MB = os.sysconf('SC_PAGE_SIZE') / 1e6
 TICK_S = 1.0 / os.sysconf('SC_CLK_TCK')
+CYCLE_S = DCM_CYCLE_S
 
 
 def scenario(sim_s: float, segment_s: float, push_every_s: float, push_ns: float) -> dict:
@@ -164,8 +167,10 @@ def report(run_dir: Path, rows: list, lines: list[str], wall_s: float) -> None:
     sims = [r[1] for r in rows]
     print(f'\nwall {wall_s:.0f} s, sim {max(sims, default=0):.0f} s '
           f'(real-time factor {max(sims, default=0) / max(wall_s, 1e-9):.2f}); '
-          f'cycle time {wall_s / max(max(sims, default=0) / 0.01, 1):.2f} ms wall per 10 ms cycle')
-    print(f'{"node":16s} {"RSS first":>10s} {"RSS last":>9s} {"MB/hour":>8s} {"CPU %":>6s}')
+          f'cycle time {1e3 * wall_s / max(max(sims, default=0) / CYCLE_S, 1):.2f} ms wall per '
+          f'{1e3 * CYCLE_S:.0f} ms cycle')
+    print(f'{"node":16s} {"RSS first":>10s} {"RSS last":>9s} {"MB/hour":>8s} {"CPU %":>6s} '
+          f'{"CPU ms/cycle first/last window":>31s}')
     for node in NODES:
         r = [x for x in rows if x[2] == node]
         if len(r) < 2:
@@ -175,7 +180,10 @@ def report(run_dir: Path, rows: list, lines: list[str], wall_s: float) -> None:
         base = r[1] if len(r) > 2 else r[0]
         growth = (r[-1][4] - base[4]) / max((r[-1][0] - base[0]) / 3600.0, 1e-9)
         cpu = 100.0 * (r[-1][5] - r[0][5]) / max(hours * 3600.0, 1e-9)
-        print(f'{node:16s} {r[0][4]:10.1f} {r[-1][4]:9.1f} {growth:8.1f} {cpu:6.1f}')
+        per_cycle = cpu_per_cycle_ms(r)
+        first, last = (per_cycle[0][1], per_cycle[-1][1]) if per_cycle else (float('nan'),) * 2
+        print(f'{node:16s} {r[0][4]:10.1f} {r[-1][4]:9.1f} {growth:8.1f} {cpu:6.1f} '
+              f'{first:15.2f} / {last:.2f}')
     if misses:
         answered, missed = misses[-1]
         print(f'lockstep: {answered} answered, {missed} missed')
@@ -186,19 +194,33 @@ def report(run_dir: Path, rows: list, lines: list[str], wall_s: float) -> None:
     print(run_dir)
 
 
+def cpu_per_cycle_ms(r: list) -> list[tuple[float, float]]:
+    """(sim time [s], CPU [ms] per 10 ms control cycle) over each sampling window of one node:
+    the node's compute per cycle, which must not grow during the soak."""
+    out = []
+    for a, b in zip(r, r[1:]):
+        cycles = (b[1] - a[1]) / CYCLE_S
+        if cycles >= 100:
+            out.append((b[1], 1e3 * (b[5] - a[5]) / cycles))
+    return out
+
+
 def plot(run_dir: Path, rows: list) -> None:
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    fig, ax = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
     for node in NODES:
         r = [x for x in rows if x[2] == node]
         if r:
             ax[0].plot([x[1] for x in r], [x[4] for x in r], label=node)
             ax[1].plot([x[1] for x in r], [x[5] for x in r], label=node)
+            per_cycle = cpu_per_cycle_ms(r)
+            ax[2].plot([p[0] for p in per_cycle], [p[1] for p in per_cycle], label=node)
     ax[0].set_ylabel('RSS [MB]')
     ax[1].set_ylabel('CPU time [s]')
-    ax[1].set_xlabel('sim time [s]')
+    ax[2].set_ylabel('CPU per cycle [ms]')
+    ax[2].set_xlabel('sim time [s]')
     ax[0].legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(run_dir / 'soak.png', dpi=90)
