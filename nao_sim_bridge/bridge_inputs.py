@@ -26,13 +26,12 @@ from __future__ import annotations
 
 import math
 import struct
-from collections import Counter
 from dataclasses import dataclass
 from typing import Sequence
 
 from nao_sim_bridge.dcm_engine import MAX_POINTS
+from nao_walk.interfaces.rejections import LOG_PERIOD_S, RejectionLog  # noqa: F401  (the bridge's log)
 
-LOG_PERIOD_S = 1.0     # at most one rejection line per this long [s, wall]
 _NS = 1_000_000_000
 
 
@@ -156,35 +155,6 @@ def check_serialized_trajectory(cdr: bytes, limits: InputLimits) -> None:
         check_point_count(n_points, limits)
     except InputRejected as exc:
         raise InputRejected(str(exc), exc.kind, stamp_ns) from None
-
-
-class RejectionLog:
-    """Counts rejections per kind and decides which ones get a log line (<= one per ``period_s``)."""
-
-    def __init__(self, period_s: float = LOG_PERIOD_S) -> None:
-        self.period_s = float(period_s)
-        self.counts: Counter[str] = Counter()
-        self._last_line_s = -math.inf
-        self._since_line = 0
-
-    @property
-    def total(self) -> int:
-        return sum(self.counts.values())
-
-    def record(self, kind: str, text: str, now_s: float) -> str | None:
-        """Count one rejection at wall time ``now_s`` [s]; the line to log, or None (throttled)."""
-        self.counts[kind] += 1
-        self._since_line += 1
-        if now_s - self._last_line_s < self.period_s:
-            return None
-        self._last_line_s = now_s
-        also = self._since_line - 1
-        self._since_line = 0
-        return text + (f' (+{also} more rejections since the last line)' if also else '')
-
-    def values(self) -> dict[str, str]:
-        """Diagnostics key/values: ``rejected_<kind>`` per kind seen."""
-        return {f'rejected_{k}': str(n) for k, n in sorted(self.counts.items())}
 
 
 class InstabilityWatch:

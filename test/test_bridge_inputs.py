@@ -90,15 +90,6 @@ def test_push_limits():
     B.check_push((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), LIMITS)      # a clear
 
 
-def test_rejection_log_writes_at_most_one_line_per_second_and_counts_all():
-    log = B.RejectionLog()
-    lines = [log.record('stiffness_range', 'bad', 100.0 + i * 1e-4) for i in range(2000)]   # 0.2 s
-    assert sum(line is not None for line in lines) == 1 and log.total == 2000
-    line = log.record('push_force', 'huge push', 101.0)
-    assert line == 'huge push (+1999 more rejections since the last line)'
-    assert log.values() == {'rejected_push_force': '1', 'rejected_stiffness_range': '2000'}
-
-
 def test_instability_watch_counts_mujoco_warnings_of_an_absurd_push():
     from nao_sim_bridge.sim_config import SimConfig
     from nao_sim_bridge.sim_robot import SimRobot

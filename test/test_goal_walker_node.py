@@ -224,7 +224,7 @@ def test_bad_goals_are_rejected_and_disturb_nothing(h, kwargs, why):
     assert h.spin_until(lambda: h.plans and len(h.cmds) > 3, 5.0)
     h.goal(**kwargs)
     assert h.spin_until(lambda: h.dut.rejected == 1, 5.0)
-    assert h.spin_until(lambda: any('goal rejected' in s and why in s for s in h.logs), 5.0), h.logs
+    assert h.spin_until(lambda: any('rejected goal' in s and why in s for s in h.logs), 5.0), h.logs
     n = len(h.cmds)
     assert h.spin_until(lambda: len(h.cmds) > n + 3, 5.0)        # still walking the first goal
     assert len(h.plans) == 1

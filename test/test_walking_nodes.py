@@ -103,7 +103,8 @@ class TestSharedGraph:
         g = graph
         if g.states_since(0)[-1] != 'walking':
             _start_walking(g)
-        # non-finite commands: ignored with a warning, the walk goes on in place
+        # non-finite commands: ignored with a warning (one line per second at most), the walk
+        # goes on in place
         t1 = g.now_ns()
         n_lipm = len(g.lipm)
         g.cmd_vel(math.nan, 0.0, 0.0)
@@ -111,7 +112,7 @@ class TestSharedGraph:
         g.cmd_vel(0.0, 0.0, -math.inf)
         assert g.spin_sim(1.0), g.tails()
         log = g.log('walking_engine')
-        assert log.count('/cmd_vel ignored: non-finite') == 3, log[-2000:]
+        assert 1 <= log.count('rejected /cmd_vel: non-finite') <= 3, log[-2000:]
         assert set(g.states_since(t1)) == {'walking'}, g.fall_report(t1)
         assert len(g.lipm) - n_lipm >= 90          # ~100 cycles in 1 sim s: the engine kept running
         assert not g.fallen_since(t1), g.fall_report(t1)
@@ -139,7 +140,7 @@ class TestSharedGraph:
 
         # huge forward command: clamped to gait.max_forward_speed_mps; taken back at once (a
         # sustained 0.40 m/s walk is not stable yet). The clamp warning is throttled to one per
-        # 2 s (wall clock), so the previous one must be older than that.
+        # second (wall clock), so the previous one must be older than that.
         assert g.spin_until(lambda: time.monotonic() - wall_last_clamp > 2.2, 10.0)
         t3 = g.now_ns()
         g.cmd_vel(50.0, 0.0, 0.0)

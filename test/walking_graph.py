@@ -17,6 +17,7 @@ import time
 from pathlib import Path
 
 import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.executors import SingleThreadedExecutor
@@ -77,6 +78,7 @@ class WalkingGraph:
         self.torso_z: list[tuple[int, float]] = []
         self.torso_x: list[tuple[int, float]] = []
         self.last_positions: list[float] = []
+        self.health: dict[str, dict[str, str]] = {}   # /diagnostics: status name -> newest values
         n = self.node
         n.create_subscription(Clock, '/clock', lambda m: self.clock.append(ns(m.clock)), QOS)
         n.create_subscription(JointState, '/joint_states', self._on_joints, QOS)
@@ -92,6 +94,7 @@ class WalkingGraph:
         n.create_subscription(Bool, '/sim/ground_truth/fallen', lambda m: self.fallen.append(
             (self.now_ns(), bool(m.data))), QOS)
         n.create_subscription(Odometry, '/sim/ground_truth/torso', self._on_torso, QOS)
+        n.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics, QOS)
         self.pub_cmd_vel = n.create_publisher(Twist, '/cmd_vel', QOS)
         self.pub_push = n.create_publisher(WrenchStamped, '/sim/push', QOS)
         self.srv = {name: n.create_client(Trigger, name)
@@ -102,6 +105,10 @@ class WalkingGraph:
     def _on_joints(self, msg: JointState) -> None:
         self.joint_states.append(ns(msg.header.stamp))
         self.last_positions = list(msg.position)
+
+    def _on_diagnostics(self, msg: DiagnosticArray) -> None:
+        for status in msg.status:
+            self.health[status.name] = {kv.key: kv.value for kv in status.values}
 
     def _on_torso(self, msg: Odometry) -> None:
         p = msg.pose.pose.position

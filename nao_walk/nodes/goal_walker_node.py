@@ -47,6 +47,7 @@ from nao_walk.interfaces.parameters import refuse_live_changes
 from nao_walk.description.resources import load_config
 from nao_walk.interfaces import topics as wt
 from nao_walk.interfaces.stamps import stamp_to_s
+from nao_walk.nodes.input_health import InputHealth
 from nao_walk.nodes.ros_io import CONTROL_QOS, declare_section, spin_node
 from nao_walk.planning.goal_config import SECTIONS, GoalConfig, goal_config_from_dict
 from nao_walk.planning.legged_plan import Plan, best_plan
@@ -106,7 +107,6 @@ class GoalWalkerNode(Node):
         self.last: FollowCommand | None = None
         self.state = FollowState.IDLE
         self.reason = ''
-        self.rejected = 0
         self.odom_count = 0
         self._goal_t = 0.0
         self._odom_t = 0.0
@@ -123,6 +123,7 @@ class GoalWalkerNode(Node):
         self.create_service(Trigger, '~/cancel', self._on_cancel)
         self.stop_client = self.create_client(Trigger, wt.relative(wt.WALK_STOP))
         self.create_timer(self.cfg.walker.progress_period_s, self._on_timer)
+        self.health = InputHealth(self)
 
     # ------------------------------------------------------------------ helpers
     def _now_s(self) -> float:
@@ -153,10 +154,14 @@ class GoalWalkerNode(Node):
                 self.get_logger().warning('walk/stop not available: the walk keeps stepping in place')
         self._publish_progress()
 
+    @property
+    def rejected(self) -> int:
+        """Goals rejected so far."""
+        return self.health.rejected.total
+
     def _reject(self, why: str) -> None:
-        self.rejected += 1
         self.reason = f'goal rejected: {why}'
-        self.get_logger().warning(self.reason)
+        self.health.reject('goal', f'goal: {why}')
         self._publish_progress()
 
     # ------------------------------------------------------------------ inputs

@@ -37,6 +37,7 @@ from nao_walk.nodes.record_convert import FRAME_SIDE, gait_command, lipm_record,
 from nao_walk.description.names import DCM_CYCLE_S
 from nao_walk.interfaces.stamps import stamp_to_ns
 from nao_walk.nodes.feedback_hold import FeedbackHold
+from nao_walk.nodes.input_health import InputHealth
 from nao_walk.nodes.ros_io import CONTROL_QOS, declare_section, spin_node, walk_config_parameters
 from nao_walk.strategies import STRATEGIES, make_walking_model
 
@@ -53,7 +54,7 @@ class LipmModelNode(Node):
         self._hold = FeedbackHold(hold=bool(self.get_parameter('use_sim_time').value))
         self._last_com_ns: int | None = None
         self.open_loop_after_s = cfg.model.open_loop_after_s
-        self.rejected = 0
+        self.health = InputHealth(self, extra=lambda: {'stale_commands': str(self.stale_commands)})
         self._lipm = RecordCodec(LipmRecord)
         self._gait = RecordCodec(GaitCommandRecord)
         self.pub_lipm = self.create_publisher(JointState, wt.relative(wt.LIPM), CONTROL_QOS)
@@ -93,16 +94,20 @@ class LipmModelNode(Node):
                              'preview_model')
         return make_walking_model('preview', cfg.lipm, cfg.model, model, servo)
 
-    def _reject(self, why: str) -> None:
-        self.rejected += 1
-        self.get_logger().warning(f'rejected input: {why}', throttle_duration_sec=2.0)
+    @property
+    def rejected(self) -> int:
+        """Inputs rejected so far (all kinds)."""
+        return self.health.rejected.total
+
+    def _reject(self, kind: str, why: str) -> None:
+        self.health.reject(kind, f'input: {why}')
 
     def on_command(self, msg: JointState) -> None:
         try:
             rec, ns, _ = self._gait.from_msg(msg)
             self.command = gait_command(rec, ns)
         except RecordError as exc:
-            self._reject(f'walk/gait_command: {exc}')
+            self._reject('walk_gait_command', f'walk/gait_command: {exc}')
             return
         self._hold.feedback(ns)
 
@@ -116,7 +121,7 @@ class LipmModelNode(Node):
         p, v = msg.pose.pose.position, msg.twist.twist.linear
         com = ComState(p.x, p.y, v.x, v.y)
         if side is None or not com.is_plausible():
-            self._reject(f'walk/com_state (frame {msg.header.frame_id!r} or values)')
+            self._reject('walk_com_state', f'walk/com_state (frame {msg.header.frame_id!r} or values)')
             return
         ns = stamp_to_ns(msg.header.stamp)
         if self._last_com_ns is not None and ns < self._last_com_ns:

@@ -44,6 +44,7 @@ from nao_walk.estimation.odometry import FootstepOdometry
 from nao_walk.description.robot_model import JOINT_NAMES
 from nao_walk.interfaces.stamps import stamp_to_ns, stamp_to_s
 from nao_walk.nodes.feedback_hold import FeedbackHold
+from nao_walk.nodes.input_health import InputHealth
 from nao_walk.nodes.ros_io import CONTROL_QOS, spin_node, walk_config_parameters
 from nao_walk.estimation.state_estimation import StateEstimator
 from nao_walk.description.names import FSR_NAMES
@@ -68,7 +69,7 @@ class StateEstimatorNode(Node):
         self._joint_index: dict[str, int] | None = None
         self._pending: dict[int, dict[str, object]] = {}
         self._gait = RecordCodec(GaitCommandRecord)
-        self.rejected = 0
+        self.health = InputHealth(self, extra=lambda: {'stale_feedback': str(self.stale_feedback)})
         rel = wt.relative
         self.pub_com = self.create_publisher(Odometry, rel(wt.COM_STATE), CONTROL_QOS)
         self.pub_support = self.create_publisher(Int8, rel(wt.SUPPORT_FOOT), CONTROL_QOS)
@@ -108,10 +109,10 @@ class StateEstimatorNode(Node):
         try:
             q = np.array([msg.position[self._joint_index[n]] for n in JOINT_NAMES])
         except (KeyError, IndexError):
-            self._reject('joint_states without all NAO joints')
+            self._reject('joint_states', 'joint_states without all NAO joints')
             return
         if not np.isfinite(q).all():
-            self._reject('non-finite joint position')
+            self._reject('joint_states', 'joint_states: non-finite joint position')
             return
         self._collect(msg.header.stamp, 'q', q)
 
@@ -125,7 +126,7 @@ class StateEstimatorNode(Node):
         try:
             f = np.array([msg.effort[index[n]] for n in FSR_NAMES])
         except (KeyError, IndexError):
-            self._reject('fsr message without the 8 FSR cells')
+            self._reject('fsr', 'fsr message without the 8 FSR cells')
             return
         self._collect(msg.header.stamp, 'fsr', f)
 
@@ -134,7 +135,7 @@ class StateEstimatorNode(Node):
             rec, ns, _ = self._gait.from_msg(msg)
             self.hint = estimator_hint(rec)
         except RecordError as exc:
-            self._reject(f'walk/gait_command: {exc}')
+            self._reject('walk_gait_command', f'walk/gait_command: {exc}')
             return
         self._hold.feedback(ns)
 
@@ -143,9 +144,13 @@ class StateEstimatorNode(Node):
         """Cycles that ran without the previous cycle's feedback."""
         return self._hold.counts.stale
 
-    def _reject(self, why: str) -> None:
-        self.rejected += 1
-        self.get_logger().warning(f'rejected input: {why}', throttle_duration_sec=2.0)
+    @property
+    def rejected(self) -> int:
+        """Inputs rejected so far (all kinds)."""
+        return self.health.rejected.total
+
+    def _reject(self, kind: str, why: str) -> None:
+        self.health.reject(kind, f'input: {why}')
 
     # ------------------------------------------------------------------ output
     def _process(self, stamp, entry, fresh: bool) -> None:

@@ -51,6 +51,7 @@ from nao_walk.interfaces.stamps import stamp_to_ns, stamp_to_s
 from nao_walk.interfaces.records import (GaitCommandRecord, LipmRecord, RecordCodec, RecordError,
                                          TargetsRecord)
 from nao_walk.lipm import Side
+from nao_walk.nodes.input_health import InputHealth
 from nao_walk.nodes.record_convert import (gait_command_record, pendulum_output, sole_frame,
                                            targets_record)
 from nao_walk.nodes.ros_io import CONTROL_QOS, SCHEDULE_QOS, spin_node, walk_config_parameters
@@ -63,7 +64,6 @@ class WalkingEngineNode(Node):
         cfg = walk_config_parameters(self, ('lipm', 'gait', 'swing', 'speed', 'fall'))
         self.fall = FallDetector(cfg.fall)
         self._imu_t: float | None = None
-        self._last_clamped: tuple[float, float, float] | None = None
         self.engine = WalkingEngine(cfg.lipm, cfg.gait, cfg.swing, cfg.speed)
         self.sensor_timeout_s = cfg.gait.sensor_timeout_s
         self._last_state_t: float | None = None
@@ -90,6 +90,7 @@ class WalkingEngineNode(Node):
         self.create_service(Trigger, rel(wt.WALK_STOP), self._on_stop)
         self.create_service(Trigger, rel(wt.WALK_RESET), self._on_reset)
         self.create_timer(DCM_CYCLE_S, self._watchdog)   # node clock: follows /clock on sim time
+        self.health = InputHealth(self)
 
     def _on_start(self, request, response):
         if self.engine.state.value == 'fallen':
@@ -122,7 +123,7 @@ class WalkingEngineNode(Node):
                                           request_kind(msg.header.frame_id),
                                           t.linear.x, t.linear.y, t.angular.z))
         except CommandScheduleError as exc:
-            self.get_logger().warning(f'cmd_vel_stamped ignored: {exc}', throttle_duration_sec=1.0)
+            self.health.reject('cmd_vel_stamped', f'cmd_vel_stamped: {exc}')
 
     def _apply_due_requests(self, cycle_ns: int) -> None:
         for req in self.schedule.due(cycle_ns):
@@ -137,13 +138,12 @@ class WalkingEngineNode(Node):
     def _command(self, vx: float, vy: float, wz: float) -> None:
         vals = (vx, vy, wz)
         if not all(math.isfinite(v) for v in vals):
-            self.get_logger().warning(f'/cmd_vel ignored: non-finite {vals}')
+            self.health.reject('cmd_vel_nonfinite', f'/cmd_vel: non-finite {vals}')
             return
         res = self.engine.set_command(*vals)
-        if res.clamped and vals != self._last_clamped:   # each new out-of-range command once
-            self.get_logger().warning(f'/cmd_vel {vals} clamped to ({res.command.vx:.3f}, '
-                                      f'{res.command.vy:.3f}, {res.command.wz:.3f})')
-        self._last_clamped = vals if res.clamped else None
+        if res.clamped:
+            self.health.clamp('cmd_vel', f'/cmd_vel {vals} clamped to ({res.command.vx:.3f}, '
+                                         f'{res.command.vy:.3f}, {res.command.wz:.3f})')
 
     def _on_imu(self, msg: Imu) -> None:
         t = stamp_to_s(msg.header.stamp)
@@ -160,7 +160,7 @@ class WalkingEngineNode(Node):
             rec, ns, _ = self._lipm.from_msg(msg)
             out = pendulum_output(rec, ns)
         except RecordError as exc:
-            self.get_logger().warning(f'rejected walk/lipm: {exc}', throttle_duration_sec=2.0)
+            self.health.reject('walk_lipm', f'walk/lipm: {exc}')
             return
         self._last_state_t = out.t
         self._model_side = out.side
