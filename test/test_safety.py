@@ -87,3 +87,24 @@ def test_a_late_cycle_takes_no_bigger_step():
     sup.update(0.0, np.zeros(1), np.ones(1), UP)
     out = sup.update(0.5, np.zeros(1), np.ones(1), UP)      # the link stalled for 0.5 s
     assert out.stiffness[0] == pytest.approx(DT / 0.3)
+
+
+def test_after_a_fall_the_robot_stood_up_ramps_up_again_without_a_jump():
+    """The robot's recovery path: fall -> off while lying although the controller keeps commanding;
+    stood up by hand (torso upright) -> a new ramp-up from the measured stiffness to what the
+    controller commands (the engine's lowered fallen stiffness), and after /walk/reset to full
+    stiffness, never faster than the ramp."""
+    c = SafetyConfig(fall_ramp_down_s=0.2, fall_angle_rad=0.87, ramp_up_s=1.0)
+    sup = StiffnessSupervisor(c, 1)
+    _run(sup, 0.0, 100, np.ones(1), np.ones(1))
+    outs = _run(sup, 100 * DT, 40, np.ones(1), np.ones(1), angles=np.array([0.0, 1.2]))
+    assert outs[-1].state == 'off'
+    fallen_stiffness = np.full(1, 0.3)
+    outs = _run(sup, 140 * DT, 50, np.zeros(1), fallen_stiffness, angles=np.array([0.0, 1.5]))
+    assert all(o.state == 'off' and o.stiffness[0] == 0.0 for o in outs)
+    outs = _run(sup, 190 * DT, 60, np.zeros(1), fallen_stiffness)            # stood up
+    assert outs[0].rearm and outs[0].state == 'ramp_up'
+    outs += _run(sup, 250 * DT, 100, np.zeros(1), np.ones(1))                # /walk/reset, walk
+    s = np.array([o.stiffness[0] for o in outs])
+    assert s[0] <= DT + 1e-12 and np.abs(np.diff(s)).max() <= DT / 1.0 + 1e-12
+    assert s[59] == pytest.approx(0.3) and s[-1] == 1.0 and outs[-1].state == 'active'
