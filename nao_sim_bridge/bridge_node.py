@@ -152,6 +152,7 @@ class SimBridgeNode(Node):
         self._record_every = max(1, int(node_only['record_every_n']))
         self._startup_wait_s = float(node_only['startup_wait_s'])
         self._start_on_request = bool(node_only['start_on_request'])
+        self._start_peers = tuple(n.strip() for n in str(node_only['start_peers']).split(',') if n.strip())
         self._start_requested = False
         self._pending_pushes: list[tuple[int, int, PushCommand]] = []   # (stamp_ns, seq, push)
         self.limits = InputLimits(max_push_force_n=float(node_only['max_push_force_n']),
@@ -443,7 +444,7 @@ class SimBridgeNode(Node):
         # the caller sees discovery, not matching: both ends of the chain at this bridge must be
         # matched too, or cycle 0 is lost on the way and stepped unanswered (bounded wait)
         deadline = time.monotonic() + max(self._startup_wait_s, 10.0)
-        while (not (self._sensors_matched() and self.sub_commands.get_publisher_count() > 0
+        while (not (self._sensors_matched(self._start_peers) and self.sub_commands.get_publisher_count() > 0
                     and self.count_publishers('/joint_commands') <= self.sub_commands.get_publisher_count())
                and time.monotonic() < deadline and not _STOP['requested']):
             executor.spin_once(timeout_sec=0.02)
@@ -465,12 +466,19 @@ class SimBridgeNode(Node):
         self.get_logger().warning(f'no controller after {timeout_s} s, starting anyway')
         return False
 
-    def _sensors_matched(self) -> bool:
+    def _sensors_matched(self, peers: tuple[str, ...] = ()) -> bool:
         """Every discovered subscriber of the sensor topics is also matched (a controller that
-        listens to /imu and /fsr would otherwise miss the first cycles of lockstep)."""
-        return all(pub.get_subscription_count() >= self.count_subscribers(topic)
-                   for pub, topic in ((self.pub_joints, '/joint_states'), (self.pub_imu, '/imu'),
-                                      (self.pub_fsr, '/fsr')))
+        listens to /imu and /fsr would otherwise miss the first cycles of lockstep), and the
+        nodes ``peers`` are among the discovered ones (this participant may not have discovered a
+        reader that another one already sees)."""
+        for pub, topic in ((self.pub_joints, '/joint_states'), (self.pub_imu, '/imu'),
+                           (self.pub_fsr, '/fsr')):
+            infos = self.get_subscriptions_info_by_topic(topic)
+            if not set(peers) <= {info.node_name for info in infos}:
+                return False
+            if pub.get_subscription_count() < len(infos):
+                return False
+        return True
 
     def _realtime_tick(self) -> None:
         self.publish_cycle()

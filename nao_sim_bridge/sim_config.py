@@ -15,7 +15,7 @@ from nao_walk.description.params import ParamsError, coerce
 from nao_walk.description.resources import load_config
 
 
-NODE_KEYS = ('start_on_request', 'startup_wait_s', 'record_path', 'record_every_n',
+NODE_KEYS = ('start_on_request', 'startup_wait_s', 'start_peers', 'record_path', 'record_every_n',
              'max_push_force_n', 'max_push_torque_nm', 'max_command_age_s')
 """Keys of config/sim.yaml that only the ROS node uses (not SimConfig fields)."""
 

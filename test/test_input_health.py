@@ -101,3 +101,27 @@ def test_kinematics_node_survives_a_flood_of_malformed_targets(ros):
     assert 1 <= len(lines) <= 2 + int(flood_s), (len(lines), flood_s)
     print(f'flood of 2000 in {flood_s:.1f} s: {n} arrived and were rejected, {len(lines)} log lines')
     dut.destroy_node()
+
+
+def test_chain_matched_waits_for_the_named_reader_of_the_link(ros):
+    """A writer of /walk/com_state matched by some other reader is not enough: the chain's reader
+    (lipm_model) must be discovered and matched too."""
+    from nav_msgs.msg import Odometry
+    from nao_walk.nodes.input_health import chain_links
+    probe, ex, status, logs = ros
+    dut = rclpy.create_node('estimator_like')
+    ex.add_node(dut)
+    pub = dut.create_publisher(Odometry, '/walk/com_state', QOS)
+    health = InputHealth(dut, period_s=0.1, chain=chain_links(pub))
+    probe.create_subscription(Odometry, '/walk/com_state', lambda m: None, QOS)   # a recorder
+    assert spin_until(ex, lambda: pub.get_subscription_count() == 1, 10.0)
+    spin_until(ex, lambda: False, 0.5)
+    assert not health.chain_matched
+    assert values(status['/estimator_like'])['chain_matched'] == 'false'
+    model = rclpy.create_node('lipm_model')
+    model.create_subscription(Odometry, '/walk/com_state', lambda m: None, QOS)
+    ex.add_node(model)
+    assert spin_until(ex, lambda: values(status['/estimator_like']).get('chain_matched') == 'true', 10.0)
+    assert health.chain_matched and pub.get_subscription_count() == 2
+    model.destroy_node()
+    dut.destroy_node()

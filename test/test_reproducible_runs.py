@@ -3,8 +3,9 @@
 The whole walking graph (bridge, estimator, model, engine, kinematics as processes) walks,
 turns and takes a heading-frame push twice; the second run has two busy-looping processes
 beside it, so every node is scheduled differently. The timeline is stamped in sim time and
-applied inside the lockstep, and the bridge holds cycle 0 until the graph is matched, so the
-ground truth must be equal to the last bit.
+applied inside the lockstep, and the bridge holds cycle 0 until every link of the chain is
+matched (each controller node reports ``chain_matched`` on /diagnostics; the bridge waits for the
+estimator's sensor readers), so the ground truth must be equal to the last bit.
 """
 from __future__ import annotations
 
@@ -46,10 +47,6 @@ def _run(path: Path, runs: Path) -> Path:
     return Path(proc.stdout.strip().splitlines()[-1])
 
 
-@pytest.mark.xfail(strict=False, reason=(
-    'startup under load: the runner sees the chain discovered, not each inner reader/writer '
-    'pair matched, so the first cycle can be lost between two nodes and the bridge steps it '
-    'unanswered (seen 1 in ~6 loaded runs; later cycles are held for their feedback and match)'))
 def test_same_scenario_same_seed_gives_identical_ground_truth_under_load(tmp_path):
     path = tmp_path / 'repro.yaml'
     path.write_text(yaml.safe_dump(SCENARIO))

@@ -37,6 +37,14 @@ GAIT_STATE = '/walk/gait_state'
 IK_COM_ERROR = '/walk/ik_com_error'
 IK_REACHABLE = '/walk/ik_reachable'
 CMD_VEL = '/cmd_vel'
+# The walking chain's inner links and the controller nodes that read each: before a lockstep run
+# starts, every writer of a link must have matched these readers (nodes/input_health.py)
+CHAIN_READERS: dict[str, tuple[str, ...]] = {
+    COM_STATE: ('lipm_model',),
+    LIPM: ('walking_engine',),
+    GAIT_COMMAND: ('lipm_model', 'state_estimator'),
+    TARGETS: ('kinematics',),
+}
 CMD_VEL_STAMPED = '/cmd_vel_stamped'
 # goal walking (goal_walker)
 GOAL_POSE = '/goal_pose'

@@ -3,36 +3,94 @@
 Each controller node owns one :class:`InputHealth`. ``reject`` counts a message that broke an input
 contract (nothing of it was used) and ``clamp`` one that was limited; either logs at most one
 warning per second (:mod:`nao_walk.interfaces.rejections`), so a flood of bad messages costs
-neither disk nor cycle time. Every ``period_s`` of node time the node publishes a
-diagnostic_msgs/DiagnosticArray on ``/diagnostics`` with one status named after the node (its
-fully qualified name, so namespaced graphs stay apart): level OK, or WARN once anything was
-rejected; values ``rejected``, ``rejected_<kind>``, ``clamped_<kind>`` and what the node adds.
+neither disk nor cycle time. Every ``period_s`` (steady clock: also while a lockstep simulation
+holds its clock before cycle 0) the node publishes a diagnostic_msgs/DiagnosticArray on
+``diagnostics`` (relative: /diagnostics in the root namespace) with one status named after the
+node (its fully qualified name): level OK, or WARN once anything was rejected; values
+``rejected``, ``rejected_<kind>``, ``clamped_<kind>``, ``chain_matched`` and what the node adds.
+
+``chain_matched`` is "true" once every writer of the node's links in the walking chain has
+discovered the nodes that read the link (``topics.CHAIN_READERS``) and matched every subscriber it
+discovered on the topic (:func:`links_matched`). Discovery is not matching, and what one
+participant has discovered another may not have yet: a message published before its writer
+matched a reader never reaches that reader, so the first cycle of a lockstep run could be lost
+between two nodes. ``nao_scenario`` releases cycle 0 only once every controller node says "true".
 """
 from __future__ import annotations
 
 import time
-from typing import Callable
+from typing import Any, Callable, Sequence
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
+from nao_walk.interfaces import topics as wt
 from nao_walk.interfaces.rejections import RejectionLog
 from nao_walk.nodes.ros_io import CONTROL_QOS
 
-DIAGNOSTICS = '/diagnostics'     # absolute by convention: one aggregated health topic
+DIAGNOSTICS = 'diagnostics'      # relative like every topic of the graph: /diagnostics, /nao1/diagnostics
+
+
+def links_matched(node: Node, links: Sequence[tuple[Any, tuple[str, ...]]]) -> bool:
+    """For every (publisher, reader node names): those nodes' subscriptions are discovered on the
+    publisher's topic, and the publisher has matched at least one subscriber and every one
+    discovered."""
+    for pub, readers in links:
+        infos = node.get_subscriptions_info_by_topic(pub.topic_name)
+        if not set(readers) <= {info.node_name for info in infos}:
+            return False
+        if pub.get_subscription_count() < max(1, len(infos)):
+            return False
+    return True
+
+
+def chain_links(*publishers) -> list[tuple[Any, tuple[str, ...]]]:
+    """(publisher, the chain's reader nodes of its topic) for :class:`InputHealth`'s ``chain``;
+    a topic outside ``CHAIN_READERS`` (e.g. /joint_commands to whichever bridge) names none."""
+    out = []
+    for pub in publishers:
+        name = pub.topic_name
+        readers = next((r for topic, r in wt.CHAIN_READERS.items()
+                        if name == topic or name.endswith(topic)), ())
+        out.append((pub, readers))
+    return out
 
 
 class InputHealth:
-    """Rejection and clamp counters of ``node`` with throttled log lines and a /diagnostics status."""
+    """Rejection and clamp counters of ``node`` with throttled log lines and a /diagnostics status;
+    ``chain``: the node's publishers that feed the next node of the walking chain, with the
+    reader nodes each must have matched (:func:`chain_links`)."""
 
     def __init__(self, node: Node, period_s: float = 1.0,
-                 extra: Callable[[], dict[str, str]] | None = None) -> None:
+                 extra: Callable[[], dict[str, str]] | None = None,
+                 chain: Sequence = ()) -> None:
         self._node = node
         self.rejected = RejectionLog(prefix='rejected')
         self.clamped = RejectionLog(prefix='clamped')
         self._extra = extra
+        self._chain = tuple(chain)
+        self._matched = not self._chain
         self._pub = node.create_publisher(DiagnosticArray, DIAGNOSTICS, CONTROL_QOS)
-        node.create_timer(period_s, self.publish)     # node clock: follows /clock on sim time
+        # steady clock: the health (and chain_matched) also flows while the sim clock is held
+        self._timer = node.create_timer(period_s, self.publish,
+                                        clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._fast = node.create_timer(0.1, self._until_matched,
+                                       clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    @property
+    def chain_matched(self) -> bool:
+        """Whether the chain writers have matched every discovered subscriber (checked on each
+        status; stays true once reached: later subscribers are not part of the start)."""
+        if not self._matched:
+            self._matched = links_matched(self._node, self._chain)
+        return self._matched
+
+    def _until_matched(self) -> None:
+        """Start-up: a status every 0.1 s until the chain is matched, so the runner waits briefly."""
+        self.publish()
+        if self._matched:
+            self._fast.cancel()
 
     def reject(self, kind: str, text: str) -> None:
         """Count a rejected input of ``kind``; log ``text`` unless a line went out < 1 s ago."""
@@ -48,7 +106,8 @@ class InputHealth:
 
     def status(self) -> DiagnosticStatus:
         values = {'rejected': str(self.rejected.total), **self.rejected.values(),
-                  **self.clamped.values(), **(self._extra() if self._extra else {})}
+                  **self.clamped.values(), 'chain_matched': str(self.chain_matched).lower(),
+                  **(self._extra() if self._extra else {})}
         n = self.rejected.total
         level = DiagnosticStatus.WARN if n else DiagnosticStatus.OK
         name = self._node.get_fully_qualified_name()

@@ -36,7 +36,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from nao_walk.interfaces.parameters import refuse_live_changes
 from nao_walk.description.robot_model import JOINT_NAMES
 from nao_walk.interfaces.stamps import stamp_to_s
-from nao_walk.nodes.input_health import InputHealth
+from nao_walk.nodes.input_health import InputHealth, chain_links
 from nao_walk.nodes.ros_io import CONTROL_QOS, spin_node, walk_config_parameters
 from nao_walk.interfaces import topics as wt
 from nao_walk.interfaces.records import RecordCodec, RecordError, TargetsRecord
@@ -63,7 +63,9 @@ class KinematicsNode(Node):
         self.pub_err = self.create_publisher(Float64, rel(wt.IK_COM_ERROR), CONTROL_QOS)
         self.pub_reachable = self.create_publisher(Bool, rel(wt.IK_REACHABLE), CONTROL_QOS)
         self.episodes = UnreachableEpisodes()
-        self.health = InputHealth(self, extra=lambda: {'errors': str(self.errors)})
+        # the bridge's command reader is the chain's last link (in composed mode too)
+        self.health = InputHealth(self, extra=lambda: {'errors': str(self.errors)},
+                                  chain=chain_links(self.pub_cmd))
         if not local_chain:      # else the walking_controller process hands it over
             self.create_subscription(JointState, rel(wt.TARGETS), self.on_targets, CONTROL_QOS)
 

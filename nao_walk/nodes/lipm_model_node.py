@@ -37,7 +37,7 @@ from nao_walk.nodes.record_convert import FRAME_SIDE, gait_command, lipm_record,
 from nao_walk.description.names import DCM_CYCLE_S
 from nao_walk.interfaces.stamps import stamp_to_ns
 from nao_walk.nodes.feedback_hold import FeedbackHold
-from nao_walk.nodes.input_health import InputHealth
+from nao_walk.nodes.input_health import InputHealth, chain_links
 from nao_walk.nodes.ros_io import CONTROL_QOS, declare_section, spin_node, walk_config_parameters
 from nao_walk.strategies import STRATEGIES, make_walking_model
 
@@ -54,7 +54,6 @@ class LipmModelNode(Node):
         self._hold = FeedbackHold(hold=bool(self.get_parameter('use_sim_time').value))
         self._last_com_ns: int | None = None
         self.open_loop_after_s = cfg.model.open_loop_after_s
-        self.health = InputHealth(self, extra=lambda: {'stale_commands': str(self.stale_commands)})
         self._lipm = RecordCodec(LipmRecord)
         self._gait = RecordCodec(GaitCommandRecord)
         self.pub_lipm = self.create_publisher(JointState, wt.relative(wt.LIPM), CONTROL_QOS)
@@ -65,6 +64,8 @@ class LipmModelNode(Node):
             self.create_subscription(Odometry, wt.relative(wt.COM_STATE), self.on_com_state,
                                      CONTROL_QOS)
         self.create_timer(DCM_CYCLE_S, self._watchdog)   # node clock: follows /clock on sim time
+        self.health = InputHealth(self, extra=lambda: {'stale_commands': str(self.stale_commands)},
+                                  chain=() if local_chain else chain_links(self.pub_lipm))
 
     def _strategy_parameter(self) -> str:
         """ROS parameter ``strategy`` (default ``config/strategy.yaml``); unknown -> lipm."""

@@ -44,7 +44,7 @@ from nao_walk.estimation.odometry import FootstepOdometry
 from nao_walk.description.robot_model import JOINT_NAMES
 from nao_walk.interfaces.stamps import stamp_to_ns, stamp_to_s
 from nao_walk.nodes.feedback_hold import FeedbackHold
-from nao_walk.nodes.input_health import InputHealth
+from nao_walk.nodes.input_health import InputHealth, chain_links
 from nao_walk.nodes.ros_io import CONTROL_QOS, spin_node, walk_config_parameters
 from nao_walk.estimation.state_estimation import StateEstimator
 from nao_walk.description.names import FSR_NAMES
@@ -69,7 +69,6 @@ class StateEstimatorNode(Node):
         self._joint_index: dict[str, int] | None = None
         self._pending: dict[int, dict[str, object]] = {}
         self._gait = RecordCodec(GaitCommandRecord)
-        self.health = InputHealth(self, extra=lambda: {'stale_feedback': str(self.stale_feedback)})
         rel = wt.relative
         self.pub_com = self.create_publisher(Odometry, rel(wt.COM_STATE), CONTROL_QOS)
         self.pub_support = self.create_publisher(Int8, rel(wt.SUPPORT_FOOT), CONTROL_QOS)
@@ -82,6 +81,8 @@ class StateEstimatorNode(Node):
         self.create_subscription(JointState, rel(wt.JOINT_STATES), self._on_joints, CONTROL_QOS)
         self.create_subscription(Imu, rel(wt.IMU), self._on_imu, CONTROL_QOS)
         self.create_subscription(JointState, rel(wt.FSR), self._on_fsr, CONTROL_QOS)
+        self.health = InputHealth(self, extra=lambda: {'stale_feedback': str(self.stale_feedback)},
+                                  chain=() if local_chain else chain_links(self.pub_com))
 
     # ------------------------------------------------------------------ inputs
     def _collect(self, stamp, key: str, value) -> None:

@@ -51,7 +51,7 @@ from nao_walk.interfaces.stamps import stamp_to_ns, stamp_to_s
 from nao_walk.interfaces.records import (GaitCommandRecord, LipmRecord, RecordCodec, RecordError,
                                          TargetsRecord)
 from nao_walk.lipm import Side
-from nao_walk.nodes.input_health import InputHealth
+from nao_walk.nodes.input_health import InputHealth, chain_links
 from nao_walk.nodes.record_convert import (gait_command_record, pendulum_output, sole_frame,
                                            targets_record)
 from nao_walk.nodes.ros_io import CONTROL_QOS, SCHEDULE_QOS, spin_node, walk_config_parameters
@@ -90,7 +90,8 @@ class WalkingEngineNode(Node):
         self.create_service(Trigger, rel(wt.WALK_STOP), self._on_stop)
         self.create_service(Trigger, rel(wt.WALK_RESET), self._on_reset)
         self.create_timer(DCM_CYCLE_S, self._watchdog)   # node clock: follows /clock on sim time
-        self.health = InputHealth(self)
+        self.health = InputHealth(self, chain=() if local_chain else chain_links(
+            self.pub_command, self.pub_targets))
 
     def _on_start(self, request, response):
         if self.engine.state.value == 'fallen':

@@ -11,8 +11,10 @@ venv's interpreter, a clean environment, a fresh ROS_DOMAIN_ID, localhost discov
 output in ``<run>/logs/<node>.log``; missing modules are skipped with a warning.
 
 The graph is ready when every node name is discovered, the logger, the walking engine (on
-/cmd_vel_stamped), the bridge (on /sim/push) and each link of the walking chain are matched and
-a /joint_commands publisher exists; SETTLE_S wall seconds later the runner sends the whole
+/cmd_vel_stamped), the bridge (on /sim/push) and each link of the walking chain are matched, a
+/joint_commands publisher exists and every controller node reports ``chain_matched`` on
+/diagnostics (its chain writers have matched every discovered reader: discovery seen from here
+is not matching between two other nodes); SETTLE_S wall seconds later the runner sends the whole
 timeline stamped in sim time and (lockstep) releases the bridge's cycle 0 with /sim/start, so
 the same scenario and noise seed give the same run on an idle or a loaded machine (see
 :mod:`nao_walk.scenario.runner_node`). Fault-injection kills act when the runner sees their
@@ -61,8 +63,8 @@ __all__ = ['STARTUP_TIMEOUT_S', 'STALL_S', 'SETTLE_S', 'PROGRESS_EVERY_S', 'CMD_
 
 STARTUP_TIMEOUT_S = 60.0  # wall time for the graph to come up [s]
 STALL_S = 30.0      # wall time without any ground-truth cycle -> failure (sim clock stalled)
-SETTLE_S = 3.0      # wall time after the graph is discovered, so every reader/writer pair matches
-# (discovery is seen from here, matching of the inner links is not; 1 s was too short under load)
+SETTLE_S = 1.0      # wall time after the graph is ready (chain matched) before the timeline is sent
+CHAIN_NODES = ('state_estimator', 'lipm_model', 'walking_engine', 'kinematics')
 
 
 def _ready(node: Node, graph: Graph, held: bool) -> str | None:
@@ -93,6 +95,11 @@ def _ready(node: Node, graph: Graph, held: bool) -> str | None:
         return 'nao_logger subscriptions'
     if 'kinematics' in graph.procs and node.count_publishers('/joint_commands') < 1:
         return '/joint_commands publisher'
+    chain = CHAIN_NODES if 'walking_controller' in graph.procs else \
+        [n for n in CHAIN_NODES if n in graph.procs]
+    unmatched = [n for n in chain if not node.chain_matched.get(n)]
+    if unmatched:
+        return f'{", ".join(unmatched)} matching their chain links (/diagnostics chain_matched)'
     return None
 
 

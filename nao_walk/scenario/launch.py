@@ -51,6 +51,9 @@ def node_parameters(entry: NodeEntry, scenario: Scenario, run_dir: Path,
         params['clock_mode'] = 'realtime' if realtime else scenario.clock_mode
         # lockstep: cycle 0 waits for the runner's /sim/start, so every run starts alike
         params['start_on_request'] = params['clock_mode'] == 'lockstep'
+        # ... and cycle 0 only once the estimator's sensor readers are matched (not just seen)
+        if 'state_estimator' in scenario.nodes or 'walking_controller' in scenario.nodes:
+            params['start_peers'] = 'state_estimator'
         params.setdefault('lockstep_timeout_s', 2.0)   # a slow cycle under load is not a miss
         if params['clock_mode'] == 'realtime':
             params['realtime_factor'] = scenario.realtime_factor

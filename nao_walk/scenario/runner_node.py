@@ -50,7 +50,7 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
     """
     import rclpy  # noqa: F401
     from geometry_msgs.msg import PointStamped, PoseStamped, TwistStamped, WrenchStamped
-    from diagnostic_msgs.msg import DiagnosticStatus
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
     from nav_msgs.msg import Odometry, Path
     from rclpy.node import Node
     from rclpy.parameter import Parameter
@@ -113,6 +113,16 @@ def make_runner_node(scenario: Scenario, graph: Graph) -> Node:
             self.create_subscription(Path, '/plan', self._on_plan, reliable)
             self.create_subscription(DiagnosticStatus, '/goal_walker/progress',
                                      self._on_goal_progress, reliable)
+            # controller node (base name) -> its chain writers matched every subscriber
+            self.chain_matched: dict[str, bool] = {}
+            self.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics,
+                                     reliable)
+
+        def _on_diagnostics(self, msg) -> None:
+            for status in msg.status:
+                for kv in status.values:
+                    if kv.key == 'chain_matched':
+                        self.chain_matched[status.name.rsplit('/', 1)[-1]] = kv.value == 'true'
 
         def schedule(self, t0_ns: int) -> None:
             """Send every timed request of the timeline, stamped ``t0_ns`` + its time."""
