@@ -68,5 +68,9 @@ def test_pick_domain_id_skips_a_domain_in_use(monkeypatch):
         assert pick_domain_id(probe_s=3.0) == 98
     finally:
         other.terminate()
-        other.wait(timeout=10)
+        try:
+            other.wait(timeout=10)
+        except subprocess.TimeoutExpired:     # a loaded machine: rclpy.spin saw no SIGTERM in time
+            other.kill()
+            other.wait(timeout=10)
         other.stdout.close()
