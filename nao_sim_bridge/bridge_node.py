@@ -121,9 +121,10 @@ class SimBridgeNode(Node):
         self._sent_joints = False
         # Creation order = execution order of messages that are ready in the same wait:
         # stiffness and pushes before the position answer that triggers the step.
-        # Inputs stay shallow (a burst of bad messages is dropped in DDS, not queued); trajectories
-        # arrive serialized: the point limit is checked before rclpy converts the points.
-        inputs = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
+        # Inputs are 1000 deep: a burst of bad messages must not push the controller's answer out
+        # of the queue (a KEEP_LAST reader drops the oldest, whoever sent it); trajectories arrive
+        # serialized: the point limit is checked before rclpy converts the points.
+        inputs = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
         self.create_subscription(JointTrajectory, '/joint_stiffness', self._on_stiffness, inputs, raw=True)
         self.create_subscription(WrenchStamped, '/sim/push', self._on_push, inputs)
         self.create_service(Trigger, '/sim/start', self._on_start)

@@ -89,14 +89,21 @@ def test_kinematics_node_survives_a_flood_of_malformed_targets(ros):
     for i in range(2000):
         pub.publish(bad[i % len(bad)])
         ex.spin_once(timeout_sec=0.0)
-    # a flood overruns the 10-deep control queue (DDS drops the oldest): what arrives is rejected
+    # a flood can overrun the control queue (DDS drops the oldest): what arrives is rejected
     spin_until(ex, lambda: False, 2.0)
     flood_s = time.monotonic() - t0
     n = dut.errors
     assert n > 100 and spin_until(ex, lambda: values(status['/kinematics']).get('rejected') == str(n),
                                   5.0), (n, values(status['/kinematics']))
-    # each rejected target still answers with the last command (the lockstep bridge waits for it)
-    assert spin_until(ex, lambda: len(commands) == n, 10.0), (len(commands), n)
+    # a rejected target of a new cycle answers with the last command (the lockstep bridge waits
+    # for it); the flood's repeated stamp 0 is not a new cycle: one answer, not n
+    assert spin_until(ex, lambda: len(commands) == 1, 10.0) and not spin_until(
+        ex, lambda: len(commands) > 1, 1.0), len(commands)
+    later = JointState(name=['com_x'], position=[0.0])
+    later.header.stamp.sec = 5
+    pub.publish(later)
+    assert spin_until(ex, lambda: len(commands) == 2, 10.0), len(commands)
+    assert commands[-1].header.stamp.sec == 5
     lines = [m.msg for m in logs if m.name == 'kinematics' and 'rejected' in m.msg]
     assert 1 <= len(lines) <= 2 + int(flood_s), (len(lines), flood_s)
     print(f'flood of 2000 in {flood_s:.1f} s: {n} arrived and were rejected, {len(lines)} log lines')

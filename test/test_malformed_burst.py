@@ -6,8 +6,8 @@ stamps, 600 points), /joint_stiffness -5 and 7 on every joint, absurd /sim/push,
 1e300 /cmd_vel, and garbage on the controller topics (walk/gait_command, walk/com_state,
 walk/lipm, walk/targets). Every node rejects (or clamps) them, counts them per kind on
 /diagnostics, logs at most about one line per second, and the walk goes on: no fall, still
-walking, still moving forward. A flood on the chain's own topics can displace a real message
-from a 10-deep input queue; the bridge then holds that cycle's command (a few lockstep misses).
+walking, still moving forward, and no lockstep cycle goes unanswered (the input queues are deep
+enough that the flood does not push the chain's own messages out).
 """
 from __future__ import annotations
 
@@ -133,7 +133,7 @@ def test_a_burst_of_malformed_messages_of_every_kind_leaves_the_walk_going(tmp_p
         advanced = g.torso_x[-1][1] - x_burst
         assert advanced > 0.2, f'torso advanced {advanced:.3f} m in 5 s'
         # every kind was rejected (or clamped) and counted on /diagnostics; DDS drops part of a
-        # flood at the 10-deep input queues, so the counts are below what was sent
+        # flood beyond the input queues' depth, so the counts can be below what was sent
         assert g.spin_sim(1.5), g.tails()
         after = {name: _values(g, name) for name in g.health}
 
@@ -161,9 +161,8 @@ def test_a_burst_of_malformed_messages_of_every_kind_leaves_the_walk_going(tmp_p
         print(f'burst: {sent} messages in {burst_s:.2f} s; rejections counted {counts}; '
               f'lockstep misses {misses}; log lines {lines} over {wall_s:.1f} s wall')
         assert all(v <= 3 * (wall_s + 2) for v in lines.values()), lines
-        # a flood on the chain's own topics can push a real message out of a 10-deep input queue
-        # (DDS keeps the newest); the bridge then steps that cycle on the held command after its
-        # lockstep timeout: 0 misses locally, 2 in a CI run with a 0.18 s burst
-        assert misses <= 10, f'{misses} lockstep cycles stepped without an answer'
+        # the controller's answers share /joint_commands (and the chain its /walk/* topics) with
+        # the flood: the 100-deep input queues keep them (at depth 10 a CI run missed 2 cycles)
+        assert misses == 0, f'{misses} lockstep cycles stepped without an answer'
     finally:
         g.close()

@@ -21,7 +21,9 @@ An unreachable episode (consecutive unreachable cycles) is logged once as a warn
 starts and once (info) when it ends, with its worst CoM error.
 
 Malformed targets or an IK failure never crash the node: the previous command is repeated with
-the new stamp (the bridge keeps holding the posture) and the reason is logged.
+the new stamp (the bridge keeps holding the posture) and the reason is logged. A rejected message
+whose stamp is not newer than the last answer (a flood stamped 0) gets no answer: no cycle waits
+for it, and answering would flood the bridge's command queue in turn.
 """
 from __future__ import annotations
 
@@ -35,7 +37,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from nao_walk.interfaces.parameters import refuse_live_changes
 from nao_walk.description.robot_model import JOINT_NAMES
-from nao_walk.interfaces.stamps import stamp_to_s
+from nao_walk.interfaces.stamps import stamp_to_ns, stamp_to_s
 from nao_walk.nodes.input_health import InputHealth, chain_links
 from nao_walk.nodes.ros_io import CONTROL_QOS, spin_node, walk_config_parameters
 from nao_walk.interfaces import topics as wt
@@ -54,6 +56,7 @@ class KinematicsNode(Node):
         self.q_last = self.core.posture.copy()
         self.stiffness: float | None = None
         self.errors = 0
+        self._answered_ns: int | None = None     # stamp of the last /joint_commands sent [ns]
         self._targets = RecordCodec(TargetsRecord)
         self._cmd_msg, self._stiff_msg = self._trajectory(), self._trajectory()
         rel = wt.relative
@@ -79,6 +82,8 @@ class KinematicsNode(Node):
         except (RecordError, WholeBodyIkError, ValueError) as exc:
             self.errors += 1
             self.health.reject('walk_targets', f'walk/targets, holding the last command: {exc}')
+            if self._answered_ns is not None and stamp_to_ns(msg.header.stamp) <= self._answered_ns:
+                return      # not a new cycle (e.g. a flood stamped 0): nobody waits for an answer
         # a stiffness change goes out before the command: the lockstep bridge steps on the
         # command and applies what arrived before it in the same cycle
         if stiffness is not None and stiffness != self.stiffness:
@@ -86,6 +91,7 @@ class KinematicsNode(Node):
             self._send(self._stiff_msg, self.pub_stiff, msg.header.stamp,
                        [stiffness] * len(JOINT_NAMES))
         self._send(self._cmd_msg, self.pub_cmd, msg.header.stamp, self.q_last)
+        self._answered_ns = stamp_to_ns(msg.header.stamp)
         if stiffness is not None:
             result = self.core.last
             self.pub_err.publish(Float64(data=float(result.com_error_m)))
