@@ -83,7 +83,7 @@ publish_ground_truth: true
 # node-only (not in SimConfig):
 start_on_request: false          # lockstep: hold cycle 0 until /sim/start is called (nao_scenario: identical runs)
 startup_wait_s: 0.0              # lockstep: wait up to this long [wall s] for a controller before cycle 0
-start_peers: ''                  # with start_on_request: comma-separated node names whose sensor readers must be matched before cycle 0 (nao_scenario: state_estimator)
+start_peers: ''                  # lockstep: comma-separated node names whose sensor readers must be matched before cycle 0 (nao_scenario: state_estimator)
 record_path: ''                  # '' = off; a directory (PNG frames) or *.mp4 (needs ffmpeg)
 record_every_n: 4                # record every n-th DCM cycle (4 -> 25 fps)
 max_push_force_n: 1000.0         # /sim/push with a larger |force| is rejected (MuJoCo goes unstable) [N]

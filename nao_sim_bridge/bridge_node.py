@@ -460,7 +460,7 @@ class SimBridgeNode(Node):
         while time.monotonic() < deadline and not _STOP['requested']:
             if (self.count_publishers('/joint_commands') > 0
                     and self.pub_joints.get_subscription_count() > 0
-                    and self._sensors_matched()):
+                    and self._sensors_matched(self._start_peers)):
                 self.get_logger().info('controller connected, starting lockstep')
                 return True
             executor.spin_once(timeout_sec=0.02)

@@ -188,9 +188,15 @@ class WalkingGraph:
                     if name.startswith('/walk/'))), discovery_timeout_s)
         if not ready:
             raise GraphError('controller nodes not discovered\n' + self.tails())
+        # the inner links matched (each node's /diagnostics chain_matched; kinematics' link is the
+        # bridge, not started yet), or cycle 0 is lost between two nodes and stepped unanswered
+        inner = ('state_estimator', 'lipm_model', 'walking_engine')
+        if not self.spin_until(lambda: all(self.health.get(f'/{name}', {}).get('chain_matched') == 'true'
+                                           for name in inner), discovery_timeout_s):
+            raise GraphError(f'chain links not matched: {self.health}\n' + self.tails())
         if before_bridge is not None:
             before_bridge()
-        self.start('sim_bridge', 'startup_wait_s:=10.0', *bridge_params,
+        self.start('sim_bridge', 'startup_wait_s:=10.0', 'start_peers:=state_estimator', *bridge_params,
                    *(('start_on_request:=true',) if hold else ()))
         if hold:
             watched = ('/joint_states', '/imu', '/fsr', '/joint_commands')
