@@ -55,7 +55,7 @@ from trajectory_msgs.msg import JointTrajectory
 from nao_walk.interfaces.parameters import refuse_live_changes
 from nao_walk.description.resources import load_config
 from nao_walk.description.transforms import yaw_of_quaternion_wxyz
-from nao_walk.interfaces.discovery import default_to_localhost
+from nao_walk.interfaces.discovery import default_to_localhost, links_matched
 from nao_walk.interfaces.push import heading_to_world
 from nao_sim_bridge.bridge_inputs import (InputLimits, InputRejected, InstabilityWatch, RejectionLog,
                                           check_push, check_serialized_trajectory, check_stamp,
@@ -472,14 +472,8 @@ class SimBridgeNode(Node):
         listens to /imu and /fsr would otherwise miss the first cycles of lockstep), and the
         nodes ``peers`` are among the discovered ones (this participant may not have discovered a
         reader that another one already sees)."""
-        for pub, topic in ((self.pub_joints, '/joint_states'), (self.pub_imu, '/imu'),
-                           (self.pub_fsr, '/fsr')):
-            infos = self.get_subscriptions_info_by_topic(topic)
-            if not set(peers) <= {info.node_name for info in infos}:
-                return False
-            if pub.get_subscription_count() < len(infos):
-                return False
-        return True
+        return links_matched(self, [(pub, peers) for pub in (self.pub_joints, self.pub_imu,
+                                                             self.pub_fsr)], at_least=0)
 
     def _realtime_tick(self) -> None:
         self.publish_cycle()

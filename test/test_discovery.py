@@ -73,3 +73,26 @@ def test_dds_security_is_not_available_in_these_wheels(tmp_path):
             'except Exception as exc:\n    print("FAILED", exc)\n')
     out = subprocess.run([sys.executable, '-c', code], env=env, capture_output=True, text=True, timeout=60)
     assert "This Fast DDS version doesn't have the security libraries" in out.stdout, out.stdout + out.stderr
+
+
+def test_links_matched_needs_the_named_readers_discovered_and_every_discovered_one_matched():
+    from types import SimpleNamespace as NS
+    from nao_walk.interfaces.discovery import links_matched
+
+    class FakeNode:
+        def __init__(self, readers):
+            self.readers = readers
+
+        def get_subscriptions_info_by_topic(self, topic):
+            return [NS(node_name=n) for n in self.readers.get(topic, [])]
+
+    pub = NS(topic_name='/walk/com_state', get_subscription_count=lambda: 1)
+    recorder_only = FakeNode({'/walk/com_state': ['nao_scenario']})
+    both = FakeNode({'/walk/com_state': ['nao_scenario', 'lipm_model']})
+    assert not links_matched(recorder_only, [(pub, ('lipm_model',))])   # the model not seen yet
+    assert not links_matched(both, [(pub, ('lipm_model',))])            # seen, 1 of 2 matched
+    pub2 = NS(topic_name='/walk/com_state', get_subscription_count=lambda: 2)
+    assert links_matched(both, [(pub2, ('lipm_model',))])
+    nobody = NS(topic_name='/imu', get_subscription_count=lambda: 0)
+    assert not links_matched(FakeNode({}), [(nobody, ())])
+    assert links_matched(FakeNode({}), [(nobody, ())], at_least=0)      # the bridge's /imu rule

@@ -11,10 +11,10 @@ node (its fully qualified name): level OK, or WARN once anything was rejected; v
 
 ``chain_matched`` is "true" once every writer of the node's links in the walking chain has
 discovered the nodes that read the link (``topics.CHAIN_READERS``) and matched every subscriber it
-discovered on the topic (:func:`links_matched`). Discovery is not matching, and what one
-participant has discovered another may not have yet: a message published before its writer
-matched a reader never reaches that reader, so the first cycle of a lockstep run could be lost
-between two nodes. ``nao_scenario`` releases cycle 0 only once every controller node says "true".
+discovered on the topic (:func:`nao_walk.interfaces.discovery.links_matched`, the rule the bridge
+applies to its sensor writers too). A message published before its writer matched a reader never
+reaches that reader, so the first cycle of a lockstep run could otherwise be lost between two
+nodes. ``nao_scenario`` releases cycle 0 only once every controller node says "true".
 """
 from __future__ import annotations
 
@@ -26,23 +26,11 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from nao_walk.interfaces import topics as wt
+from nao_walk.interfaces.discovery import links_matched
 from nao_walk.interfaces.rejections import RejectionLog
 from nao_walk.nodes.ros_io import CONTROL_QOS
 
 DIAGNOSTICS = 'diagnostics'      # relative like every topic of the graph: /diagnostics, /nao1/diagnostics
-
-
-def links_matched(node: Node, links: Sequence[tuple[Any, tuple[str, ...]]]) -> bool:
-    """For every (publisher, reader node names): those nodes' subscriptions are discovered on the
-    publisher's topic, and the publisher has matched at least one subscriber and every one
-    discovered."""
-    for pub, readers in links:
-        infos = node.get_subscriptions_info_by_topic(pub.topic_name)
-        if not set(readers) <= {info.node_name for info in infos}:
-            return False
-        if pub.get_subscription_count() < max(1, len(infos)):
-            return False
-    return True
 
 
 def chain_links(*publishers) -> list[tuple[Any, tuple[str, ...]]]:
