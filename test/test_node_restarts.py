@@ -34,9 +34,13 @@ def test_sim_bridge_restarted_the_controllers_resynchronise_and_walk(graph):
     assert g.spin_sim(1.0), g.tails()
     g.kill('sim_bridge')
     n_clock = len(g.clock)
-    g.start('sim_bridge', 'startup_wait_s:=10.0', 'lockstep_timeout_s:=1.5')
-    # the new bridge's clock restarts near 0
-    assert g.spin_until(lambda: len(g.clock) > n_clock and g.clock[-1] < int(1e9), 90.0), g.tails()
+    t_killed = g.clock[-1]
+    # the test node is a start peer too: the new bridge steps only once this node's sensor
+    # readers are matched (a CI run saw the new clock first after it had passed 1 s)
+    g.start('sim_bridge', 'startup_wait_s:=10.0', 'lockstep_timeout_s:=1.5',
+            'start_peers:=state_estimator,walking_graph_test')
+    # the new bridge's clock restarts near 0: time goes back below the old bridge's last time
+    assert g.spin_until(lambda: any(c < t_killed for c in g.clock[n_clock:]), 90.0), g.tails()
     restart = len(g.clock)
     assert g.spin_until(lambda: g.clock[-1] > int(3e9), 120.0), g.tails()
     new_states = [s for t, s in g.gait[-200:] if t < int(3e9)]
