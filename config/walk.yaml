@@ -79,6 +79,15 @@ swing:
   # 1.5 N s push in place falls (5.65 s, seed 0) and -0.15 m/s reaches only -0.066: kept constant
   step_height_m: 0.03
   step_height_per_travel_m_per_m: 0.0
+  # dead time d (lipm.dead_time_s + lead_s) in the swing: shift = the trajectory at elapsed + d
+  # (at each switch the command jumps d/T into the swing: the knee ~0.4 rad in one 10 ms cycle,
+  # commanded up to 47 rad/s against a 6.4 rad/s motor); compress = runs in T - d from the switch,
+  # continuous (knee peak 18 rad/s). compress with step_height_m 0.025 (30 s, seeds 0-2,
+  # bench/walk_directions.py): 0.1 m/s 0.101-0.104 true (shift 0.062-0.066), 0.2 m/s 0.193-0.197
+  # (shift 0.211-0.231), in place -0.017 (-0.021), but -0.1 m/s only -0.064..-0.073 (-0.105) and
+  # the 0.2 m/s push from behind min 0.25 N s (1.5; bench/walk_push.py, 2 seeds x 2 push times):
+  # kept at shift
+  timing: shift
   reach_fraction: 0.9           # x/y/yaw target reached at 90 % of the phase, then held (0.8: 1 of 3 noise seeds survived 0.2 m/s, bench/walk_sweep.py)
   overtime_descent_mps: 0.1     # switch_on_load: waiting for load past t_e, the sole goes on down ...
   overtime_depth_m: 0.01        # ... at most this far below the floor

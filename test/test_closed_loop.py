@@ -154,14 +154,16 @@ def _sole_pitch_rms(balance_gains, duration_s=5.0, vx=0.25):
     return float(np.sqrt(np.mean(np.square(pitch)))), len(pitch)
 
 
-def test_gyro_feedback_keeps_the_support_sole_flatter():
-    """The feedback's sign reduces the support foot's tilt (the estimator's flat-foot premise):
-    0.22 m/s, where the sole rocks on heel and toe without it (0.14 rad RMS; 0.015 with it).
-    At 0.25 m/s the feedback, since the 0.2 s phase floor, falls after ~4 s."""
+def test_support_sole_stays_flat_at_0p22_mps_with_and_without_gyro_feedback():
+    """The estimator's flat-foot premise holds at 0.22 m/s: the support sole's pitch RMS stays
+    below 0.03 rad (measured 0.019 without, 0.020 with 0.05/0.03 gyro feedback). Before the
+    command ramp waited for the first step, the start at full command made the sole rock on
+    heel and toe (0.14 rad RMS without feedback, 0.015 with it); that rocking, not the walk,
+    was what the feedback flattened. Its sign is tested in test_ankle_balance."""
     off, n_off = _sole_pitch_rms((0.0, 0.0), vx=0.22)
     on, n_on = _sole_pitch_rms((0.05, 0.03), vx=0.22)
-    assert n_on >= 150 and n_off >= 150
-    assert on < 0.8 * off
+    assert n_on >= 150 and n_off >= 150          # walked on (no fall) for the 2 s window
+    assert off < 0.03 and on < 0.03
 
 
 def _walk_lifted(command, duration_s):

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from nao_walk.gait.swing_foot import (FootPose, SwingFootError, SwingParams, blend, phase_progress,
-                                 swing_pose)
+                                      swing_pose, swing_progress)
 
 P = SwingParams(step_height_m=0.02, step_height_per_travel_m_per_m=0.0, reach_fraction=0.8)
 A = FootPose(-0.05, -0.10, 0.0, 0.0)
@@ -61,3 +61,23 @@ def test_apex_grows_with_the_sole_travel_and_stays_bounded():
     for bad in (-0.1, 2.0, float('nan')):
         with pytest.raises(SwingFootError):
             SwingParams(step_height_per_travel_m_per_m=bad)
+
+
+def test_compressed_timing_starts_at_zero_and_lands_one_dead_time_early():
+    T, d = 0.25, 0.04
+    for timing in ('shift', 'compress'):
+        SwingParams(timing=timing)
+    with pytest.raises(SwingFootError):
+        SwingParams(timing='late')
+    # shift: the command at the switch is already d/T into the swing (a jump from the floor)
+    assert swing_progress(0.0, T, d, 'shift') == pytest.approx(d / T)
+    assert swing_progress(0.0, T, d, 'compress') == 0.0
+    # compress: progress elapsed / (T - d), the floor reached d before the model's switch
+    assert swing_progress(0.1, T - 0.1, d, 'compress') == pytest.approx(0.1 / (T - d))
+    assert swing_progress(T - d, d, d, 'compress') == pytest.approx(1.0)
+    assert swing_progress(T - 0.01, 0.01, d, 'compress') == 1.0
+    # both are monotone over the phase
+    e = np.linspace(0.0, T, 101)
+    for timing in ('shift', 'compress'):
+        prog = [swing_progress(v, T - v, d, timing) for v in e]
+        assert np.all(np.diff(prog) >= 0)

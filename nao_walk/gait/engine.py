@@ -37,7 +37,8 @@ from nao_walk.lipm import phase as lipm
 from nao_walk.lipm.phase import ComState, LipmParams, Side, Status, Step, StepCommand
 from nao_walk.lipm.pendulum_model import GaitCommand, GaitMode, PendulumOutput, inverse_step
 from nao_walk.gait.speed_controller import PhaseVelocityMean, SpeedController, SpeedParams
-from nao_walk.gait.swing_foot import FootPose, SwingParams, blend, phase_progress, swing_pose
+from nao_walk.gait.swing_foot import (FootPose, SwingParams, blend, phase_progress, swing_pose,
+                                      swing_progress)
 from nao_walk.description.params import config_defaults
 from nao_walk.description.names import DCM_CYCLE_S
 
@@ -255,7 +256,12 @@ class WalkingEngine:
         if self.state == GaitState.FALLEN:
             self.i.walk_requested = False
             return self._targets(t, None, False, None, stiffness=self.gp.fallen_stiffness)
-        target = StepCommand() if self._stop_requested else self.cmd_target
+        # the ramp starts with the first step: while standing and shifting the weight the CoM
+        # does not move, and a command ramped meanwhile asks the first phase for a speed the
+        # pendulum cannot reach from rest (0.3 m/s: first step 0.05 m, origin at its limit,
+        # the speed PI saturated in two phases, fall at 2 s)
+        holding = self.state in (GaitState.STAND, GaitState.STARTING)
+        target = StepCommand() if self._stop_requested or holding else self.cmd_target
         g = self.gp
         self.cmd = StepCommand(_ramp(self.cmd.vx, target.vx, g.accel_x_mps2, dt),
                                _ramp(self.cmd.vy, target.vy, g.accel_y_mps2, dt),
@@ -376,7 +382,7 @@ class WalkingEngine:
             xy, vel = (pred.x + self.gp.com_lean_s * self.cmd.vx, pred.y), (pred.vx, pred.vy)
             model_v = (p.model_now.vx, p.model_now.vy)
             ahead = self.lp.dead_time_s + self.sp.lead_s
-            progress = phase_progress(p.elapsed_s + ahead, p.remaining_s - ahead)
+            progress = swing_progress(p.elapsed_s, p.remaining_s, ahead, self.sp.timing)
             target = FootPose(p.step.x, p.step.y, 0.0, p.step.theta)
             raw = swing_pose(i.swing_start, target, progress, self.sp, lift=not p.final_phase)
             if p.final_phase:

@@ -19,6 +19,9 @@ from dataclasses import dataclass
 from nao_walk.description.params import config_defaults
 
 
+TIMINGS = ('shift', 'compress')
+
+
 class SwingFootError(ValueError):
     """Invalid swing-foot configuration."""
 
@@ -33,6 +36,7 @@ class SwingParams:
     overtime_depth_m: float       # ... at most this far below the floor
     contact_hold_progress: float  # FSR contact after this progress: x, y, yaw held
     lead_s: float                 # swing trajectory ends this much earlier (servo lag) [s]
+    timing: str                   # dead time: 'shift' (progress d ahead) | 'compress' (see swing_progress)
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.step_height_m) and 0 <= self.step_height_m <= 0.1):
@@ -42,6 +46,8 @@ class SwingParams:
             raise SwingFootError('step_height_per_travel_m_per_m must be in [0, 1]')
         if not (math.isfinite(self.reach_fraction) and 0 < self.reach_fraction <= 1):
             raise SwingFootError('reach_fraction must be in (0, 1]')
+        if self.timing not in TIMINGS:
+            raise SwingFootError(f'timing must be one of {TIMINGS}')
 
 
 @dataclass(frozen=True)
@@ -80,3 +86,15 @@ def phase_progress(elapsed_s: float, remaining_s: float) -> float:
     if not (math.isfinite(total) and total > 0):
         return 1.0 if remaining_s <= 0 else 0.0
     return min(max(elapsed_s / total, 0.0), 1.0)
+
+
+def swing_progress(elapsed_s: float, remaining_s: float, ahead_s: float, timing: str) -> float:
+    """Progress of the swing command issued now, which acts ``ahead_s`` [s] later (dead time
+    and lead). ``shift``: the trajectory at ``elapsed + ahead`` -- at the switch it starts at
+    ``ahead / T``, a jump (the sole is commanded ~60 % of the step height up at once, the knee
+    ~0.4 rad in one cycle, and the servos saturate); ``compress``: the trajectory runs from 0 at
+    the switch to 1 at ``ahead`` before the model's switch (``elapsed / (T - ahead)``), so the
+    command is continuous and still reaches the floor when the motors act at the switch."""
+    if timing == 'compress':
+        return phase_progress(elapsed_s, remaining_s - ahead_s)
+    return phase_progress(elapsed_s + ahead_s, remaining_s - ahead_s)
