@@ -1,5 +1,6 @@
 """The walkable command envelope: single axes reach their limits, combined commands are scaled
-onto the ellipsoid, and the most extreme command a user can send walks without a fall."""
+onto the convex hull of the limits, and the most extreme command a user can send walks without a
+fall."""
 import math
 
 import pytest
@@ -12,7 +13,7 @@ LIM = EnvelopeLimits(forward_mps=0.2, backward_mps=0.15, side_mps=0.15, yaw_radp
 
 
 @pytest.mark.parametrize('cmd', [(0.2, 0.0, 0.0), (-0.15, 0.0, 0.0), (0.0, -0.15, 0.0),
-                                 (0.0, 0.0, 0.6), (0.1, 0.05, 0.2)])
+                                 (0.0, 0.0, 0.6), (0.1, 0.05, 0.1), (0.1, 0.0, 0.3)])
 def test_commands_inside_pass_unchanged(cmd):
     out, changed = limit_command(*cmd, LIM)
     assert out == cmd and not changed
@@ -26,9 +27,11 @@ def test_a_single_axis_beyond_its_limit_is_clamped_to_it():
 def test_combined_maxima_are_scaled_onto_the_envelope_keeping_the_direction():
     out, changed = limit_command(1e300, 1e300, 1e300, LIM)
     assert changed and envelope_radius(*out, LIM) == pytest.approx(1.0)
-    assert out == pytest.approx((0.2 / math.sqrt(3), 0.15 / math.sqrt(3), 0.6 / math.sqrt(3)))
+    assert out == pytest.approx((0.2 / 3, 0.15 / 3, 0.6 / 3))
     out, _ = limit_command(0.2, 0.0, 0.6, LIM)          # vx max + wz max
-    assert out == pytest.approx((0.2 / math.sqrt(2), 0.0, 0.6 / math.sqrt(2)))
+    assert out == pytest.approx((0.1, 0.0, 0.3))
+    out, _ = limit_command(0.2, 0.0, 0.1, LIM)          # inside the old ellipsoid: fell at 16 s
+    assert envelope_radius(*out, LIM) == pytest.approx(1.0) and out[0] < 0.175
 
 
 def test_zero_limit_stops_that_axis():
@@ -38,7 +41,7 @@ def test_zero_limit_stops_that_axis():
 
 
 @pytest.mark.parametrize('cmd', [(1e300, 1e300, 1e300), (-1e300, -1e300, -1e300),
-                                 (1e300, 0.0, 1e300)])
+                                 (1e300, 0.0, 1e300), (0.2, 0.0, 0.2)])
 def test_the_most_extreme_commands_walk_10_s_without_a_fall(cmd):
     sim, ctl = SimRobot(), WalkController()
 

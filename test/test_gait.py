@@ -114,9 +114,8 @@ def test_command_validation_and_clamping():
     assert r.accepted and r.clamped
     gp = GaitParams()
     # every axis beyond its limit: the per-axis maxima scaled onto the walkable envelope
-    s3 = math.sqrt(3.0)
     assert (r.command.vx, r.command.vy, r.command.wz) == pytest.approx(
-        (gp.max_forward_speed_mps / s3, -gp.max_side_speed_mps / s3, gp.max_yaw_rate_radps / s3))
+        (gp.max_forward_speed_mps / 3, -gp.max_side_speed_mps / 3, gp.max_yaw_rate_radps / 3))
     r = e.set_command(1e9, 0.0, 0.0)
     assert r.clamped and r.command.vx == gp.max_forward_speed_mps   # one axis: its limit
     assert e.state == GaitState.STAND   # auto_start off

@@ -2,14 +2,22 @@
 
 Per-axis clamps let through commands whose components are each allowed but together are not
 walkable (1e300 on x, y and yaw became the three maxima at once, and the robot fell). The
-envelope is the ellipsoid with the per-axis limits as half-axes (the forward and the backward
-limit differ):
+envelope is the octahedron (the convex hull) of the per-axis limits (the forward and the backward
+limit differ)::
 
-    r = sqrt((vx / vx_max(sign vx))² + (vy / vy_max)² + (wz / wz_max)²)      [1]
+    r = |vx| / vx_max(sign vx) + |vy| / vy_max + |wz| / wz_max      [1]
 
 A command with r <= 1 passes unchanged (so each axis alone still reaches its limit); a larger one
 is first clamped per axis (an infinite-looking value must not dominate the direction) and then
 scaled by 1/r, keeping its direction.
+
+Why the convex hull and not the ellipsoid with the limits as half-axes (used before): the limits
+are measured one axis at a time, and combinations beyond the hull fell. In-process loop, limits
+0.2 / 0.15 / 0.15 m/s and 0.6 rad/s, 20-30 s, seeds 0-2 (bench/walk_directions.py, 2026-12-24):
+inside the ellipsoid but outside the hull (0.2, 0, 0.1) fell on 2 of 3 seeds (16-18 s), (0.2, 0,
+0.2), (0.2, 0, 0.3), (0.2, 0, -0.4) and (0.15, 0, 0.4) on 3 of 3 (4-12 s); on the hull's boundary
+(0.1, +-0.075, 0), (0.15, 0.0375, 0), (0.1, 0, 0.3), (0.15, 0, +-0.15), (0, 0.075, 0.3),
+(-0.075, 0, 0.3) and (0.067, 0.05, 0.2) walked 30 s on every seed.
 """
 from __future__ import annotations
 
@@ -33,7 +41,7 @@ def _ratio(value: float, limit: float) -> float:
 def envelope_radius(vx: float, vy: float, wz: float, lim: EnvelopeLimits) -> float:
     """r of the command [1]: <= 1 inside the walkable envelope."""
     rx = _ratio(vx, lim.forward_mps if vx >= 0.0 else lim.backward_mps)
-    return math.sqrt(rx * rx + _ratio(vy, lim.side_mps) ** 2 + _ratio(wz, lim.yaw_radps) ** 2)
+    return abs(rx) + abs(_ratio(vy, lim.side_mps)) + abs(_ratio(wz, lim.yaw_radps))
 
 
 def limit_command(vx: float, vy: float, wz: float,
