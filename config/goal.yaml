@@ -3,7 +3,7 @@
 # SpeedLimits, PlannerParams, SamplingParams, FollowerParams, WalkerParams read their sections
 # here); the goal_walker node exposes each key as a ROS parameter '<section>.<key>'.
 # Frames: the plan lives in 'odom' (REP-105).
-limits:                         # speeds plans and follower use (below gait.max_*: 0.20, 0.05, 0.15, 0.6)
+limits:                         # speeds plans and follower use (below gait.max_*: 0.20, 0.15, 0.15, 0.8)
   forward_mps: 0.15
   backward_mps: 0.04
   side_mps: 0.06                # side steps: 0.41 m in 10 s at 0.05 m/s (README)

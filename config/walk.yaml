@@ -18,7 +18,7 @@ lipm:
   step_x_min_m: -0.08             # backward step limit (push recovery)
   step_x_max_m: 0.12              # 0.12 m per 0.29 s phase = 0.41 m/s max
   step_y_extra_max_m: 0.06      # lateral step beyond foot_separation_m (side steps, outward push)
-  step_theta_max_rad: 0.35
+  step_theta_max_rad: 0.5        # 0.35 capped turning in place at 0.48 rad/s; 0.5: 0.60 at a 0.8 command (30 s, seeds 0-2)
   min_half_phase_s: 0.04        # shortest t_e when a step is widened to keep eq. 8.7 solvable
   origin_freeze_s: 0.015        # keep r_x this close to t_e (eq. 5.15 becomes singular)
   dead_time_s: 0.04             # command-to-motor dead time, predicted ahead (eq. 8.22)
@@ -56,7 +56,7 @@ gait:
   # part of it is the in-place drift (with the 0.02 + 0.15/m apex it reaches only -0.066)
   max_backward_speed_mps: 0.15
   max_side_speed_mps: 0.15
-  max_yaw_rate_radps: 0.6
+  max_yaw_rate_radps: 0.8        # in place 0.8 -> 0.60 rad/s true; 21 runs on the envelope's yaw boundary walked 30 s (bench/walk_directions.py)
   accel_x_mps2: 0.4
   accel_y_mps2: 0.3
   accel_yaw_radps2: 1.0
