@@ -37,8 +37,7 @@ from nao_walk.lipm import phase as lipm
 from nao_walk.lipm.phase import ComState, LipmParams, Side, Status, Step, StepCommand
 from nao_walk.lipm.pendulum_model import GaitCommand, GaitMode, PendulumOutput, inverse_step
 from nao_walk.gait.speed_controller import PhaseVelocityMean, SpeedController, SpeedParams
-from nao_walk.gait.swing_foot import (FootPose, SwingParams, blend, phase_progress, swing_pose,
-                                      swing_progress)
+from nao_walk.gait.swing_foot import FootPose, SwingParams, blend, swing_pose, swing_progress
 from nao_walk.description.params import config_defaults
 from nao_walk.description.names import DCM_CYCLE_S
 
