@@ -111,6 +111,7 @@ class GoalWalkerNode(Node):
         self._goal_t = 0.0
         self._odom_t = 0.0
         self._last_odom_wall: float | None = None    # node clock [s] at the last /odom
+        self._stale_at_count: int | None = None      # odom_count when /odom first looked stale
         self._goal_sent_ns = 0                       # publisher's source stamp of the goal
         self._own: deque[tuple[float, float, float]] = deque(maxlen=OWN_COMMANDS_KEPT)
         self.pub_cmd = self.create_publisher(Twist, wt.relative(wt.CMD_VEL), CONTROL_QOS)
@@ -230,9 +231,17 @@ class GoalWalkerNode(Node):
     def _on_timer(self) -> None:
         if (self.state == FollowState.WALKING and self._last_odom_wall is not None
                 and self._now_s() - self._last_odom_wall > self.cfg.walker.odom_timeout_s):
-            self._finish(FollowState.ABORTED, f'no odom for {self._now_s() - self._last_odom_wall:.2f} s',
-                         stop_walk=True, zero=True)
-            return
+            # judged on the second tick: after this process was starved, the clock jumps ahead
+            # before the /odom already queued is delivered (a CI run aborted a goal with 'no odom
+            # for 1.82 s' while the estimator published every cycle); a real loss stays stale
+            if self._stale_at_count == self.odom_count:
+                self._finish(FollowState.ABORTED,
+                             f'no odom for {self._now_s() - self._last_odom_wall:.2f} s',
+                             stop_walk=True, zero=True)
+                return
+            self._stale_at_count = self.odom_count
+        else:
+            self._stale_at_count = None
         self._publish_progress()
 
     # ------------------------------------------------------------------ outputs
