@@ -124,6 +124,13 @@ support:
   min_contact_force_n: 3.0
   switch_fraction: 0.75
   gait_switch_fraction: 0.55
+odometry:
+  # /odom chains the sole poses through the sole that carries the load (FSRs), not through the
+  # gait's support: at the gait's switch the new support sole is still ~1 cm up and turning (servo
+  # lag), and FK then measures a step the foot has not finished
+  handover_share: 0.5           # the other sole takes over once its share of the FSR load exceeds this
+  handover_min_force_n: 20.0    # ... while the FSRs carry at least this much in all [N]
+  handover_max_lag_s: 0.15      # FSRs silent this long after the gait's switch: follow the gait [s]
 balance:
   # support-leg gyro feedback (nao_walk.gait.ankle_balance): offset = -gain * filtered rate.
   # In-process only (the node graph does not apply it yet). 0.05/0.03 halves the support sole's

@@ -29,13 +29,11 @@ def test_turning_and_quaternion():
     assert o.support_pose[2] == pytest.approx(0.4)
 
 
-def test_bad_inputs_and_support_change():
+def test_bad_inputs():
     o = FootstepOdometry()
     o.on_switch(Step(float('nan'), 0.0, 0.0))
     assert o.steps == 0 and o.support_pose == (0.0, 0.05, 0.0)
     assert o.robot_pose(float('inf')) == pytest.approx((0.0, 0.0, 0.0))
-    o.set_support(Side.RIGHT, Step(0.0, -0.1, 0.0))
-    assert o.support == Side.RIGHT and o.support_pose == pytest.approx((0.0, -0.05, 0.0))
     with pytest.raises(OdometryError):
         FootstepOdometry(0.0)
 

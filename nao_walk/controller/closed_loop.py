@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 
 from nao_walk.description.robot_model import JOINT_NAMES
 from nao_walk.estimation.fall_detector import FallDetector
-from nao_walk.estimation.odometry import FootstepOdometry
+from nao_walk.estimation.load_odometry import LoadOdometry
 from nao_walk.estimation.support_foot import foot_load
 from nao_walk.gait.ankle_balance import AnkleBalance, AnkleOffsets
 from nao_walk.lipm.pendulum_model import FootLoad
@@ -57,11 +57,10 @@ class WalkController:
                                          tolerance_m=c.ik_tolerance_m, posture=posture)
         self.fall = FallDetector()
         self.balance = AnkleBalance(c.balance)
-        # footstep odometry as the state_estimator node keeps it: composed at each support
-        # switch with the other sole's FK pose of the cycle before
-        self.odometry = FootstepOdometry(c.lipm.foot_separation_m, self.walker.support)
-        self._last_other = None
-        self.odom: tuple[float, float, float] = self.odometry.robot_pose()
+        # footstep odometry as the state_estimator node keeps it: the sole chain passes to a
+        # sole when the FSRs say it carries the load
+        self.odometry = LoadOdometry(c.lipm.foot_separation_m, c.odometry, self.walker.support)
+        self.odom: tuple[float, float, float] = self.odometry.chain.robot_pose()
         self.last: ControllerOutput | None = None
 
     def _filter_origin(self) -> tuple[float, float] | None:
@@ -81,10 +80,8 @@ class WalkController:
         support = self.walker.support
         origin = self._filter_origin()
         est = self.estimator.update(t, q_meas, gyro, accel, fsr, support, origin)
-        if est.switched and self._last_other is not None:
-            self.odometry.set_support(est.support, self._last_other)
-        self._last_other = est.other_sole
-        self.odom = self.odometry.robot_pose(est.com.x, est.com.y, est.torso_rpy[2])
+        self.odom = self.odometry.update(t, est.support, est.other_sole, fsr,
+                                         (est.com.x, est.com.y), est.torso_rpy[2])
         share, force = foot_load(fsr, support.other)
         targets = self.walker.update(t, est.com, est.support, fallen=fallen,
                                      load=FootLoad(share, force))

@@ -1,7 +1,7 @@
 """All walking parameters in one object; the defaults are ``config/walk.yaml``.
 
 Sections: ``lipm``, ``lipm_model``, ``gait``, ``swing``, ``speed``, ``tilt_filter``,
-``com_filter``, ``support``, ``fall``, ``kinematics``. Each parameter class takes its defaults
+``com_filter``, ``support``, ``fall``, ``balance``, ``odometry``, ``kinematics``. Each parameter class takes its defaults
 from its section (:func:`nao_walk.description.params.config_defaults`), so the YAML file is the
 only place a default lives; overrides go through one loader that rejects unknown sections and
 keys (a typo must not silently keep a default).
@@ -21,6 +21,7 @@ from nao_walk.lipm.pendulum_model import PendulumModelParams
 from nao_walk.description.params import ParamsError, build_params, config_defaults
 from nao_walk.description.resources import config_path
 from nao_walk.estimation.fall_detector import FallParams
+from nao_walk.estimation.load_odometry import OdometryParams
 from nao_walk.gait.speed_controller import SpeedParams
 from nao_walk.estimation.support_foot import SupportParams
 from nao_walk.gait.swing_foot import SwingParams
@@ -43,7 +44,7 @@ class IkParams:
 SECTIONS = {'lipm': LipmParams, 'lipm_model': PendulumModelParams, 'gait': GaitParams,
             'swing': SwingParams, 'speed': SpeedParams, 'tilt_filter': TiltFilterParams,
             'com_filter': ComFilterParams, 'support': SupportParams, 'fall': FallParams,
-            'balance': AnkleBalanceParams,
+            'balance': AnkleBalanceParams, 'odometry': OdometryParams,
             'kinematics': IkParams}
 
 
@@ -68,6 +69,7 @@ class WalkConfig:
     support: SupportParams = field(default_factory=SupportParams)
     fall: FallParams = field(default_factory=FallParams)
     balance: AnkleBalanceParams = field(default_factory=AnkleBalanceParams)
+    odometry: OdometryParams = field(default_factory=OdometryParams)
     ik: IkParams = field(default_factory=IkParams)
 
     @property
@@ -92,6 +94,7 @@ class WalkConfig:
                    support=_build('support', cfg.get('support')),
                    fall=_build('fall', cfg.get('fall')),
                    balance=_build('balance', cfg.get('balance')),
+                   odometry=_build('odometry', cfg.get('odometry')),
                    ik=_build('kinematics', cfg.get('kinematics')))
 
     @classmethod

@@ -71,13 +71,6 @@ class FootstepOdometry:
             self.steps += 1
         return self.support_pose
 
-    def set_support(self, side: Side, other_foot_in_support: Step) -> None:
-        """Change the reference sole without a step (double support), given the other sole's
-        pose in the current support frame."""
-        if side != self.support:
-            self.support_pose = compose(self.support_pose, other_foot_in_support)
-            self.support = side
-
     def robot_pose(self, com_x: float = 0.0, com_y: float | None = None,
                    torso_yaw: float = 0.0) -> tuple[float, float, float]:
         """Pose of the CoM ground projection in ``odom``; default CoM y: the midline."""

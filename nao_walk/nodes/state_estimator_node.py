@@ -22,7 +22,8 @@ stamped with the sensor stamp:
   /walk/com_state is expressed in this foot's ground frame.
 - /walk/torso (sensor_msgs/Imu): torso orientation relative to the ground (filtered roll/pitch,
   yaw from FK), angular_velocity = gyro, linear_acceleration = accelerometer.
-- /odom (nav_msgs/Odometry, frame 'odom', child 'base_footprint'): footstep odometry.
+- /odom (nav_msgs/Odometry, frame 'odom', child 'base_footprint'): footstep odometry, the sole
+  chain handed to a sole when the FSRs say it carries the load (:mod:`nao_walk.estimation.load_odometry`).
 """
 from __future__ import annotations
 
@@ -40,7 +41,7 @@ from nao_walk.interfaces.records import GaitCommandRecord, RecordCodec, RecordEr
 from nao_walk.nodes.record_convert import EstimatorHint, estimator_hint, sole_frame
 from nao_walk.lipm.phase import Side
 from nao_walk.description.transforms import quaternion_wxyz_of_yaw
-from nao_walk.estimation.odometry import FootstepOdometry
+from nao_walk.estimation.load_odometry import LoadOdometry
 from nao_walk.description.robot_model import JOINT_NAMES
 from nao_walk.interfaces.stamps import stamp_to_ns, stamp_to_s
 from nao_walk.nodes.feedback_hold import FeedbackHold
@@ -59,10 +60,11 @@ class StateEstimatorNode(Node):
     def __init__(self, local_chain: bool = False, **node_kwargs) -> None:
         super().__init__('state_estimator', **node_kwargs)
         refuse_live_changes(self)      # parameters are read at start
-        cfg = walk_config_parameters(self, ('tilt_filter', 'com_filter', 'support', 'lipm'))
+        cfg = walk_config_parameters(self, ('tilt_filter', 'com_filter', 'support', 'lipm',
+                                            'odometry'))
         self.estimator = StateEstimator(tilt_params=cfg.tilt, com_params=cfg.com_filter,
                                         support_params=cfg.support)
-        self.odometry = FootstepOdometry(cfg.lipm.foot_separation_m)
+        self.odometry = LoadOdometry(cfg.lipm.foot_separation_m, cfg.odometry)
         self.hint: EstimatorHint | None = None     # from the previous cycle's gait command
         # sim time means lockstep: hold for the feedback; on wall time never wait for it
         self._hold = FeedbackHold(hold=bool(self.get_parameter('use_sim_time').value))
@@ -170,9 +172,6 @@ class StateEstimatorNode(Node):
         est = self.estimator.update(t, entry['q'], gyro, accel, entry['fsr'],
                                     hint.support if hint is not None else Side.LEFT,
                                     hint.prior_origin if hint is not None else None)
-        if est.switched and self._last_other is not None:
-            self.odometry.set_support(est.support, self._last_other)
-        self._last_other = est.other_sole
         com = Odometry()
         com.header.stamp = stamp
         com.header.frame_id = sole_frame(est.support)
@@ -192,7 +191,8 @@ class StateEstimatorNode(Node):
         ax, ay, az = map(float, accel)
         imu.linear_acceleration.x, imu.linear_acceleration.y, imu.linear_acceleration.z = ax, ay, az
         self.pub_torso.publish(imu)
-        x, y, yaw = self.odometry.robot_pose(est.com.x, est.com.y, est.torso_rpy[2])
+        x, y, yaw = self.odometry.update(t, est.support, est.other_sole, entry['fsr'],
+                                         (est.com.x, est.com.y), est.torso_rpy[2])
         odom = Odometry()
         odom.header.stamp = stamp
         odom.header.frame_id = 'odom'
@@ -203,7 +203,6 @@ class StateEstimatorNode(Node):
         odom.twist.twist.linear.x, odom.twist.twist.linear.y = est.com.vx, est.com.vy
         self.pub_odom.publish(odom)
 
-    _last_other = None
     _reset_ns: int | None = None
     _last_cycle_ns: int | None = None
 

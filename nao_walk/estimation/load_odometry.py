@@ -1,0 +1,135 @@
+"""Footstep odometry chained through the sole that carries the load.
+
+:class:`~nao_walk.estimation.odometry.FootstepOdometry` composes the sole poses in ``odom``; this
+module decides *when* the chain passes from one sole to the other. The gait's support switch is
+the wrong moment: with 40 ms dead time and servo lag the new support sole is still about 1 cm up
+and still turning when the gait switches, so the forward kinematics (FK) of that cycle measures a
+step the foot has not finished. The chain therefore stays on the *anchor* sole until the FSRs say
+the other sole carries the weight::
+
+    share_other = F_other / (F_left + F_right)  >  handover_share,
+    F_left + F_right  >=  handover_min_force_n,
+
+with both soles on the floor at that moment (the FK between them is then the footstep on the
+ground). The step composed is the other sole's FK pose in the anchor's frame in that cycle.
+A threshold above 1/2 gives hysteresis (the share must cross the band ``[1 - s, s]``), so the
+near-equal loads of standing do not toggle the chain. Without usable FSRs (all cells silent, a
+bridge without them) the chain follows the gait once its switch is ``handover_max_lag_s`` old
+and the FSRs are still silent.
+
+The robot pose is the CoM ground projection (given in the gait's support frame by the estimator)
+and the torso yaw, both re-expressed in the anchor's frame.
+
+Slip cannot be measured here: a V3.3 has no yaw-rate gyro, and a sole that turns on the floor
+while lightly loaded (measured in simulation: ~10 mrad per step at 0.4 rad/s in place) turns the
+odometry with it.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from nao_walk.description.params import config_defaults
+from nao_walk.estimation.odometry import FootstepOdometry, OdometryError, compose
+from nao_walk.lipm.phase import Side, Step
+
+
+@dataclass(frozen=True)
+@config_defaults('walk', 'odometry')
+class OdometryParams:
+    handover_share: float        # FSR load share of the other sole that hands the chain over
+    handover_min_force_n: float  # total FSR force needed for a load-based handover [N]
+    handover_max_lag_s: float    # follow the gait's switch after this long without one [s]
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.handover_share) and 0.5 <= self.handover_share < 1.0):
+            raise OdometryError('handover_share must be in [0.5, 1)')
+        if not (math.isfinite(self.handover_min_force_n) and self.handover_min_force_n >= 0):
+            raise OdometryError('handover_min_force_n must be finite and >= 0')
+        if not (math.isfinite(self.handover_max_lag_s) and self.handover_max_lag_s >= 0):
+            raise OdometryError('handover_max_lag_s must be finite and >= 0')
+
+
+def invert(step: Step) -> Step:
+    """Pose of the old frame in the new one: the inverse planar transform of ``step``."""
+    c, s = math.cos(step.theta), math.sin(step.theta)
+    return Step(-c * step.x - s * step.y, s * step.x - c * step.y, -step.theta)
+
+
+def foot_forces(fsr: ArrayLike) -> tuple[float, float]:
+    """Total FSR force [N] under the left and the right sole (8 cells, LFsr* then RFsr*);
+    non-finite or negative cells count 0, a malformed array gives (0, 0)."""
+    f = np.asarray(fsr, dtype=float).ravel()
+    if f.size != 8:
+        return 0.0, 0.0
+    f = np.where(np.isfinite(f) & (f > 0.0), f, 0.0)
+    return float(f[:4].sum()), float(f[4:].sum())
+
+
+class LoadOdometry:
+    """Footstep odometry whose chain passes to a sole when it takes the load (module docstring).
+
+    Args:
+        foot_separation_m: nominal sole distance [m]; ``odom`` starts midway between the soles.
+        params: handover thresholds (default: ``config/walk.yaml`` section ``odometry``).
+        support: the sole the chain starts on.
+    """
+
+    def __init__(self, foot_separation_m: float, params: OdometryParams | None = None,
+                 support: Side = Side.LEFT) -> None:
+        self.params = params if params is not None else OdometryParams()
+        self.chain = FootstepOdometry(foot_separation_m, support)
+        self._gait_switch_t: float | None = None
+
+    @property
+    def anchor(self) -> Side:
+        """The sole the chain currently goes through."""
+        return self.chain.support
+
+    @property
+    def handovers(self) -> int:
+        return self.chain.steps
+
+    def update(self, t: float, support: Side, other_sole: Step, fsr: ArrayLike,
+               com_xy: tuple[float, float], torso_yaw: float) -> tuple[float, float, float]:
+        """One cycle at time ``t`` [s]; returns the robot pose ``(x, y, yaw)`` in ``odom``.
+
+        ``support``: the gait's support sole, the frame of ``other_sole`` (FK pose of the other
+        sole [m, m, rad]), ``com_xy`` (CoM ground projection [m]) and ``torso_yaw`` [rad];
+        ``fsr``: the 8 cell forces [N]."""
+        p = self.params
+        anchor = self.anchor
+        if anchor == support:
+            self._gait_switch_t = None
+            other_in_anchor = other_sole
+        else:
+            if self._gait_switch_t is None:
+                self._gait_switch_t = t
+            other_in_anchor = invert(other_sole)
+        left, right = foot_forces(fsr)
+        total = left + right
+        other_share = (left if anchor == Side.RIGHT else right) / total if total > 0 else 0.0
+        loaded = total >= p.handover_min_force_n and other_share > p.handover_share
+        # without usable FSRs follow the gait (late); with them the load decides alone, also
+        # when it disagrees with the gait (a standing robot leaning on its other foot)
+        overdue = (total < p.handover_min_force_n and self._gait_switch_t is not None
+                   and t - self._gait_switch_t >= p.handover_max_lag_s - 1e-9)
+        if (loaded or overdue) and all(math.isfinite(v) for v in (other_in_anchor.x, other_in_anchor.y,
+                                                         other_in_anchor.theta)):
+            self.chain.on_switch(other_in_anchor)
+            self._gait_switch_t = None
+        com = Step(com_xy[0], com_xy[1], torso_yaw)
+        if self.anchor != support:
+            com = _compose_step(invert(other_sole), com)
+        return self.chain.robot_pose(com.x, com.y, com.theta)
+
+
+def _compose_step(a: Step, b: Step) -> Step:
+    x, y, theta = compose((a.x, a.y, a.theta), b)
+    return Step(x, y, theta)
+
+
+__all__ = ['LoadOdometry', 'OdometryParams', 'foot_forces', 'invert']

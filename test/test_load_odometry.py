@@ -1,0 +1,103 @@
+"""Tests of the load-handover footstep odometry (nao_walk.estimation.load_odometry)."""
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from nao_walk.estimation.load_odometry import LoadOdometry, OdometryParams, foot_forces, invert
+from nao_walk.estimation.odometry import OdometryError, compose
+from nao_walk.lipm.phase import Side, Step
+
+# the right sole 5 cm ahead of the left one, both flat on the floor (odom starts with the left
+# sole at (0, 0.05)): the left sole seen from the right one
+LEFT_IN_RIGHT = Step(-0.05, 0.10, 0.0)
+RIGHT_IN_LEFT = Step(0.05, -0.10, 0.0)
+
+
+def fsr(left_n: float, right_n: float) -> list[float]:
+    return [left_n / 4] * 4 + [right_n / 4] * 4
+
+
+def test_invert_is_the_inverse_transform():
+    step = Step(0.07, -0.11, 0.4)
+    back = compose(compose((0.3, -0.2, 1.0), step), invert(step))
+    assert back == pytest.approx((0.3, -0.2, 1.0), abs=1e-12)
+
+
+def test_foot_forces_cleans_cells():
+    assert foot_forces([1, 2, 3, 4, 5, 6, 7, 8]) == (10.0, 26.0)
+    assert foot_forces([float('nan'), -3, 1, 1, float('inf'), 0, 0, 2]) == (2.0, 2.0)
+    assert foot_forces([1.0, 2.0]) == (0.0, 0.0)
+
+
+def test_chain_waits_for_the_load_and_the_pose_does_not_jump():
+    odo = LoadOdometry(0.1, OdometryParams(0.6, 20.0, 0.15), Side.LEFT)
+    com_in_right = (-0.02, 0.05)
+    # the gait has switched to the right sole, the left one still carries 70 %: chain stays left
+    before = odo.update(1.00, Side.RIGHT, LEFT_IN_RIGHT, fsr(35.0, 15.0), com_in_right, 0.0)
+    assert odo.anchor == Side.LEFT and odo.handovers == 0
+    assert before == pytest.approx((0.03, 0.0, 0.0))
+    # the right sole takes 80 %: the chain passes through the FK step; same robot pose
+    after = odo.update(1.01, Side.RIGHT, LEFT_IN_RIGHT, fsr(10.0, 40.0), com_in_right, 0.0)
+    assert odo.anchor == Side.RIGHT and odo.handovers == 1
+    assert odo.chain.support_pose == pytest.approx((0.05, -0.05, 0.0))
+    assert after == pytest.approx(before)
+
+
+def test_hysteresis_keeps_a_standing_robot_on_one_sole():
+    odo = LoadOdometry(0.1, OdometryParams(0.6, 20.0, 0.15), Side.LEFT)
+    for k, right_share in enumerate([0.45, 0.55, 0.58, 0.5, 0.42, 0.59] * 10):
+        odo.update(0.01 * k, Side.LEFT, RIGHT_IN_LEFT, fsr(50 * (1 - right_share), 50 * right_share),
+                   (0.02, -0.05), 0.0)
+    assert odo.handovers == 0
+
+
+def test_the_load_decides_also_against_the_gait():
+    """A robot leaning onto the right foot while the gait stands on the left: the chain moves to
+    the right sole (both planted, so the pose stays) and back when the weight returns."""
+    odo = LoadOdometry(0.1, OdometryParams(0.6, 20.0, 0.15), Side.LEFT)
+    p0 = odo.update(0.0, Side.LEFT, RIGHT_IN_LEFT, fsr(45, 5), (0.02, -0.05), 0.0)
+    p1 = odo.update(0.01, Side.LEFT, RIGHT_IN_LEFT, fsr(5, 45), (0.02, -0.05), 0.0)
+    assert odo.anchor == Side.RIGHT and p1 == pytest.approx(p0)
+    for k in range(2, 60):     # long after the lag: the FSRs are loaded, so no gait fallback
+        odo.update(0.01 * k, Side.LEFT, RIGHT_IN_LEFT, fsr(5, 45), (0.02, -0.05), 0.0)
+    assert odo.anchor == Side.RIGHT and odo.handovers == 1
+    p2 = odo.update(0.6, Side.LEFT, RIGHT_IN_LEFT, fsr(45, 5), (0.02, -0.05), 0.0)
+    assert odo.anchor == Side.LEFT and p2 == pytest.approx(p0)
+
+
+def test_silent_fsrs_follow_the_gait_after_the_lag():
+    odo = LoadOdometry(0.1, OdometryParams(0.6, 20.0, 0.15), Side.LEFT)
+    silent = [float('nan')] * 8
+    for k in range(15):                 # 0.00 .. 0.14 s after the gait's switch: wait
+        odo.update(1.0 + 0.01 * k, Side.RIGHT, LEFT_IN_RIGHT, silent, (0.0, 0.05), 0.0)
+    assert odo.anchor == Side.LEFT
+    odo.update(1.15, Side.RIGHT, LEFT_IN_RIGHT, silent, (0.0, 0.05), 0.0)
+    assert odo.anchor == Side.RIGHT
+    assert odo.chain.support_pose == pytest.approx((0.05, -0.05, 0.0))
+
+
+def test_turning_steps_compose():
+    """Four steps each turning the new sole by 0.1 rad in place: 0.4 rad in odom."""
+    odo = LoadOdometry(0.1, OdometryParams(0.6, 20.0, 0.15), Side.LEFT)
+    old, t = Side.LEFT, 0.0
+    for _ in range(4):
+        new = old.other
+        new_in_old = Step(0.0, -float(old) * 0.1, 0.1)
+        on_old = fsr(40, 10) if old == Side.LEFT else fsr(10, 40)
+        on_new = fsr(10, 40) if old == Side.LEFT else fsr(40, 10)
+        # the gait switches first (its frame is the new sole), then the load arrives
+        odo.update(t, new, invert(new_in_old), on_old, (0.0, 0.0), 0.0)
+        assert odo.anchor == old
+        odo.update(t + 0.01, new, invert(new_in_old), on_new, (0.0, 0.0), 0.0)
+        assert odo.anchor == new
+        old, t = new, t + 0.3
+    assert odo.handovers == 4
+    assert odo.chain.support_pose[2] == pytest.approx(0.4)
+
+
+def test_bad_parameters_raise():
+    for args in ((0.4, 20.0, 0.15), (1.0, 20.0, 0.15), (0.6, -1.0, 0.15), (0.6, 20.0, math.nan)):
+        with pytest.raises(OdometryError):
+            OdometryParams(*args)
