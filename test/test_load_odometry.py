@@ -101,3 +101,41 @@ def test_bad_parameters_raise():
     for args in ((0.4, 20.0, 0.15), (1.0, 20.0, 0.15), (0.6, -1.0, 0.15), (0.6, 20.0, math.nan)):
         with pytest.raises(OdometryError):
             OdometryParams(*args)
+
+
+def _odometry_error(cmd: tuple[float, float, float], seconds: float = 10.0):
+    """In-process walk (shipped config, noise seed 0): (position error / CoM path, yaw error)
+    of the controller's odometry against the simulator's truth, both relative to the command
+    time (as bench/walk_odometry.py)."""
+    import numpy as np
+    from nao_sim_bridge.sim_config import SimConfig
+    from nao_sim_bridge.sim_robot import SimRobot
+    from nao_walk.controller.closed_loop import WalkController, run
+
+    sim, ctl = SimRobot(SimConfig.load(noise_seed=0)), WalkController()
+
+    def schedule(t, sim_, ctl_):
+        if abs(t - 1.0) < 1e-6:
+            ctl_.walker.set_command(*cmd)
+    log = run(sim, ctl, 1.0 + seconds, schedule)
+    assert not log.fallen
+    i0 = int(np.searchsorted(np.asarray(log.t), 1.0 - 1e-9))
+    odom, com = np.asarray(log.odom), np.asarray(log.com_world)[:, :2]
+    yaw_true = np.unwrap(np.asarray(log.torso)[:, 3])
+    turn = yaw_true[i0] - odom[i0, 2]
+    c, s = math.cos(turn), math.sin(turn)
+    d = odom[-1, :2] - odom[i0, :2]
+    walked = com - com[i0]
+    path = float(np.sum(np.linalg.norm(np.diff(walked[i0:], axis=0), axis=1)))
+    error = math.hypot(c * d[0] - s * d[1] - walked[-1, 0], s * d[0] + c * d[1] - walked[-1, 1])
+    yaw_error = (np.unwrap(odom[:, 2])[-1] - odom[i0, 2]) - (yaw_true[-1] - yaw_true[i0])
+    return error / path, float(yaw_error)
+
+
+def test_odometry_of_a_curve_and_a_slow_walk():
+    """10 s of vx 0.15 m/s + wz 0.3 rad/s and of 0.1 m/s (seed 0). Chained at the gait's switch
+    the curve's yaw was off by 0.19 rad and the slow walk by 8.6 % of its path."""
+    rel, yaw = _odometry_error((0.15, 0.0, 0.3))
+    assert abs(yaw) < 0.1 and rel < 0.08, (rel, yaw)
+    rel, yaw = _odometry_error((0.1, 0.0, 0.0))
+    assert rel < 0.05 and abs(yaw) < 0.1, (rel, yaw)
