@@ -12,6 +12,8 @@ error |odom - truth| [m] and as % of the distance, final yaw error [rad].
 
 Usage:
   python bench/walk_odometry.py --cases 0.2,0,0 0.15,0,0.3 --seeds 0 1 2
+  python bench/walk_odometry.py --cases 0,0,0.4 --sim-overrides '{"gyro_axes": 3}' \
+      --overrides '{"odometry.yaw_gyro": true}'        # a V5/V6 yaw gyro tracks sole slip
 Output: bench/results/<tag>.json; table on stdout.
 """
 from __future__ import annotations
@@ -50,14 +52,14 @@ def odometry_error(odom: np.ndarray, truth_xy: np.ndarray, truth_yaw: np.ndarray
 
 
 def run_case(task) -> dict:
-    flat, seed, cmd, duration_s = task
+    flat, seed, cmd, duration_s, sim_over = task
     from nao_sim_bridge.sim_config import SimConfig
     from nao_sim_bridge.sim_robot import SimRobot
     from nao_walk.controller.closed_loop import RunLog, WalkController, run
     from nao_walk.controller.walk_config import WalkConfig
 
     t0 = time.perf_counter()
-    sim = SimRobot(SimConfig.load(noise_seed=int(seed)))
+    sim = SimRobot(SimConfig.load(**{'noise_seed': int(seed), **sim_over}))
     ctl = WalkController(WalkConfig.load(nest(flat)))
     start_s = 1.0
     state = {'started': False}
@@ -89,6 +91,8 @@ def run_case(task) -> dict:
 def main(args=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument('--overrides', default='{}', help='JSON {"section.key": value}')
+    p.add_argument('--sim-overrides', default='{}',
+                   help='JSON {"key": value} for config/sim.yaml, e.g. {"gyro_axes": 3}')
     p.add_argument('--cases', nargs='+', default=['0.2,0,0', '0.15,0,0.3'],
                    help='commands vx,vy,wz [m/s, m/s, rad/s]')
     p.add_argument('--seeds', type=int, nargs='+', default=[0, 1])
@@ -101,9 +105,10 @@ def main(args=None) -> int:
     cases = [tuple(float(v) for v in c.split(',')) for c in a.cases]
     tag = a.tag or time.strftime('odom_%Y%m%dT%H%M%S', time.gmtime())
     info = code_info()
-    print(f'overrides {json.dumps(flat, sort_keys=True)}; cases {cases}; seeds {a.seeds}; '
+    print(f'overrides {json.dumps(flat, sort_keys=True)}; sim {a.sim_overrides}; cases {cases}; seeds {a.seeds}; '
           f'{a.duration} s; load={os.getloadavg()[0]:.1f}\ncode: {info}', flush=True)
-    tasks = [(flat, s, c, a.duration) for c in cases for s in a.seeds]
+    sim_over = json.loads(a.sim_overrides)
+    tasks = [(flat, s, c, a.duration, sim_over) for c in cases for s in a.seeds]
     with Pool(a.jobs) as pool:
         rows = list(pool.imap(run_case, tasks))
     print('dist = CoM path length (includes the lateral sway), net = straight-line displacement')

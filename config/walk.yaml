@@ -131,6 +131,10 @@ odometry:
   handover_share: 0.5           # the other sole takes over once its share of the FSR load exceeds this
   handover_min_force_n: 20.0    # ... while the FSRs carry at least this much in all [N]
   handover_max_lag_s: 0.15      # FSRs silent this long after the gait's switch: follow the gait [s]
+  # slip of the anchor sole about the vertical from a yaw-rate gyro (V5/V6; a V3.3 has none)
+  yaw_gyro: false               # true: the robot's gyro measures the yaw rate (z axis)
+  slip_firm_force_n: 35.0       # anchor sole below this FSR force: its turning on the floor is tracked [N]
+  gyro_bias_time_s: 2.0         # yaw-rate bias learnt with both soles loaded, this time constant [s]
 balance:
   # support-leg gyro feedback (nao_walk.gait.ankle_balance): offset = -gain * filtered rate.
   # In-process only (the node graph does not apply it yet). 0.05/0.03 halves the support sole's

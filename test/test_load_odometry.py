@@ -139,3 +139,74 @@ def test_odometry_of_a_curve_and_a_slow_walk():
     assert abs(yaw) < 0.1 and rel < 0.08, (rel, yaw)
     rel, yaw = _odometry_error((0.1, 0.0, 0.0))
     assert rel < 0.05 and abs(yaw) < 0.1, (rel, yaw)
+
+
+def test_world_yaw_rate_of_a_tilted_torso():
+    from nao_walk.estimation.load_odometry import world_yaw_rate
+    assert world_yaw_rate([0.1, 0.2, 0.3], 0.0, 0.0) == pytest.approx(0.3)
+    # pitched forward by 90 degrees: the body x axis points down, body roll is world yaw
+    assert world_yaw_rate([0.5, 0.0, 0.0], 0.0, math.pi / 2) == pytest.approx(-0.5)
+    assert math.isnan(world_yaw_rate([0.1, 0.2], 0.0, 0.0))
+    assert math.isnan(world_yaw_rate([0.1, float('nan'), 0.0], 0.0, 0.0))
+
+
+def _gyro_odometry() -> LoadOdometry:
+    return LoadOdometry(0.1, OdometryParams(0.6, 20.0, 0.15, True, 35.0, 0.5), Side.LEFT)
+
+
+def test_yaw_gyro_learns_its_bias_standing_and_tracks_a_light_sole_turning():
+    odo = _gyro_odometry()
+    t = 0.0
+    for _ in range(500):                  # 5 s standing on both soles, gyro bias 0.01 rad/s
+        odo.update(t, Side.LEFT, RIGHT_IN_LEFT, fsr(26, 26), (0.0, -0.05), 0.0, 0.01)
+        t += 0.01
+    assert odo.gyro_bias == pytest.approx(0.01, abs=1e-4)
+    assert odo.chain.support_pose[2] == pytest.approx(0.0)
+    # the left sole carries 20 N (below 35 N firm) and the whole robot turns at 0.5 rad/s with
+    # the torso fixed on the sole (FK yaw unchanged): the sole itself turns on the floor
+    for _ in range(10):
+        odo.update(t, Side.LEFT, RIGHT_IN_LEFT, fsr(20, 0), (0.0, -0.05), 0.0, 0.5 + 0.01)
+        t += 0.01
+    assert odo.chain.support_pose[2] == pytest.approx(0.05, abs=2e-3)
+    assert odo.slip_rad == pytest.approx(0.05, abs=2e-3)
+    # firmly loaded, the same gyro reading is the torso turning on the sole: no slip added,
+    # the robot yaw follows the FK torso yaw instead
+    yaw0 = odo.chain.support_pose[2]
+    for k in range(10):
+        odo.update(t, Side.LEFT, RIGHT_IN_LEFT, fsr(50, 0), (0.0, -0.05), 0.005 * (k + 1), 0.51)
+        t += 0.01
+    assert odo.chain.support_pose[2] == pytest.approx(yaw0)
+
+
+def test_without_a_yaw_gyro_the_rate_is_ignored():
+    odo = LoadOdometry(0.1, OdometryParams(0.6, 20.0, 0.15, False, 35.0, 0.5), Side.LEFT)
+    for k in range(20):
+        odo.update(0.01 * k, Side.LEFT, RIGHT_IN_LEFT, fsr(20, 0), (0.0, -0.05), 0.0, 1.0)
+    assert odo.chain.support_pose[2] == 0.0 and odo.slip_rad == 0.0
+
+
+def test_a_v6_yaw_gyro_keeps_the_in_place_turn():
+    """10 s turning in place at 0.4 rad/s with a 3-axis gyro (seed 0): without the slip tracking
+    the odometry overestimated the turn by 0.5 rad, with it the error stays below 0.2 rad."""
+    import numpy as np
+    from nao_sim_bridge.sim_config import SimConfig
+    from nao_sim_bridge.sim_robot import SimRobot
+    from nao_walk.controller.closed_loop import WalkController, run
+    from nao_walk.controller.walk_config import WalkConfig
+
+    errors = []
+    for yaw_gyro in (False, True):
+        sim = SimRobot(SimConfig.load(noise_seed=0, gyro_axes=3))
+        ctl = WalkController(WalkConfig.load({'odometry': {'yaw_gyro': yaw_gyro}}))
+
+        def schedule(t, sim_, ctl_):
+            if abs(t - 1.0) < 1e-6:
+                ctl_.walker.set_command(0.0, 0.0, 0.4)
+        log = run(sim, ctl, 11.0, schedule)
+        assert not log.fallen
+        i0 = int(np.searchsorted(np.asarray(log.t), 1.0 - 1e-9))
+        odom_yaw = np.unwrap(np.asarray(log.odom)[:, 2])
+        true_yaw = np.unwrap(np.asarray(log.torso)[:, 3])
+        errors.append((odom_yaw[-1] - odom_yaw[i0]) - (true_yaw[-1] - true_yaw[i0]))
+    print(f"in-place turn yaw error without / with the yaw gyro: {errors[0]:+.3f} / {errors[1]:+.3f} rad")
+    assert errors[0] > 0.3 and abs(errors[1]) < 0.2, errors

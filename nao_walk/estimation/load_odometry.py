@@ -20,9 +20,19 @@ and the FSRs are still silent.
 The robot pose is the CoM ground projection (given in the gait's support frame by the estimator)
 and the torso yaw, both re-expressed in the anchor's frame.
 
-Slip cannot be measured here: a V3.3 has no yaw-rate gyro, and a sole that turns on the floor
-while lightly loaded (measured in simulation: ~10 mrad per step at 0.4 rad/s in place) turns the
-odometry with it.
+Slip about the vertical: a sole that turns on the floor while lightly loaded (measured in
+simulation: ~10 mrad per step at 0.4 rad/s in place, mostly in the first 50 ms of its support)
+turns the odometry with it. With a yaw-rate gyro (V5/V6, ``yaw_gyro``) the anchor sole's turn in
+each cycle in which it carries less than ``slip_firm_force_n`` is::
+
+    d_psi_sole = (w_z - b) dt - d_psi_torso_in_sole        [rad]
+
+(``w_z``: torso yaw rate about the vertical, ``d_psi_torso_in_sole``: change of the torso yaw in
+the sole frame from FK) and is added to the sole's pose in ``odom``; a firmly loaded sole is taken
+as fixed, so the gyro's scale error only enters in those cycles. The bias ``b`` is learnt with a
+first-order filter (``gyro_bias_time_s``) whenever both soles carry at least ``slip_firm_force_n``
+together and each a quarter of it (standing, double support: the FK yaw rate is the true one).
+A V3.3 has no yaw gyro; its odometry cannot see the slip.
 """
 from __future__ import annotations
 
@@ -43,6 +53,9 @@ class OdometryParams:
     handover_share: float        # FSR load share of the other sole that hands the chain over
     handover_min_force_n: float  # total FSR force needed for a load-based handover [N]
     handover_max_lag_s: float    # follow the gait's switch after this long without one [s]
+    yaw_gyro: bool               # the gyro measures the yaw rate: track the anchor sole's slip
+    slip_firm_force_n: float     # anchor FSR force below which its slip is tracked [N]
+    gyro_bias_time_s: float      # time constant of the yaw-rate bias filter [s]
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.handover_share) and 0.5 <= self.handover_share < 1.0):
@@ -51,6 +64,10 @@ class OdometryParams:
             raise OdometryError('handover_min_force_n must be finite and >= 0')
         if not (math.isfinite(self.handover_max_lag_s) and self.handover_max_lag_s >= 0):
             raise OdometryError('handover_max_lag_s must be finite and >= 0')
+        if not (math.isfinite(self.slip_firm_force_n) and self.slip_firm_force_n >= 0):
+            raise OdometryError('slip_firm_force_n must be finite and >= 0')
+        if not (math.isfinite(self.gyro_bias_time_s) and self.gyro_bias_time_s > 0):
+            raise OdometryError('gyro_bias_time_s must be finite and > 0')
 
 
 def invert(step: Step) -> Step:
@@ -83,6 +100,9 @@ class LoadOdometry:
         self.params = params if params is not None else OdometryParams()
         self.chain = FootstepOdometry(foot_separation_m, support)
         self._gait_switch_t: float | None = None
+        self.gyro_bias = 0.0                       # yaw-rate bias estimate [rad/s]
+        self.slip_rad = 0.0                        # slip added to the chain so far [rad]
+        self._last: tuple[float, Side, float] | None = None   # t, anchor, torso yaw in it
 
     @property
     def anchor(self) -> Side:
@@ -94,13 +114,17 @@ class LoadOdometry:
         return self.chain.steps
 
     def update(self, t: float, support: Side, other_sole: Step, fsr: ArrayLike,
-               com_xy: tuple[float, float], torso_yaw: float) -> tuple[float, float, float]:
+               com_xy: tuple[float, float], torso_yaw: float,
+               yaw_rate: float | None = None) -> tuple[float, float, float]:
         """One cycle at time ``t`` [s]; returns the robot pose ``(x, y, yaw)`` in ``odom``.
 
         ``support``: the gait's support sole, the frame of ``other_sole`` (FK pose of the other
         sole [m, m, rad]), ``com_xy`` (CoM ground projection [m]) and ``torso_yaw`` [rad];
-        ``fsr``: the 8 cell forces [N]."""
+        ``fsr``: the 8 cell forces [N]; ``yaw_rate``: torso yaw rate about the vertical from
+        the gyro [rad/s] (used with ``yaw_gyro`` only; None or NaN: no slip tracking)."""
         p = self.params
+        if p.yaw_gyro:
+            self._track_slip(t, support, other_sole, fsr, torso_yaw, yaw_rate)
         anchor = self.anchor
         if anchor == support:
             self._gait_switch_t = None
@@ -127,9 +151,48 @@ class LoadOdometry:
         return self.chain.robot_pose(com.x, com.y, com.theta)
 
 
+    def _track_slip(self, t: float, support: Side, other_sole: Step, fsr: ArrayLike,
+                    torso_yaw: float, yaw_rate: float | None) -> None:
+        """Add the anchor sole's turn on the floor in the last cycle (module docstring)."""
+        p = self.params
+        anchor = self.anchor
+        rel = torso_yaw if anchor == support else torso_yaw - other_sole.theta
+        last, self._last = self._last, (t, anchor, rel)
+        if (last is None or last[1] != anchor or yaw_rate is None
+                or not (math.isfinite(yaw_rate) and math.isfinite(rel))):
+            return
+        dt = t - last[0]
+        if not (0.0 < dt < 0.1):
+            return
+        d_rel = math.remainder(rel - last[2], math.tau)
+        left, right = foot_forces(fsr)
+        firm = p.slip_firm_force_n
+        if left + right >= firm and min(left, right) >= 0.25 * firm:
+            alpha = min(1.0, dt / p.gyro_bias_time_s)
+            self.gyro_bias += alpha * (yaw_rate - d_rel / dt - self.gyro_bias)
+            return
+        if (left if anchor == Side.LEFT else right) >= firm:
+            return
+        slip = (yaw_rate - self.gyro_bias) * dt - d_rel
+        x, y, yaw = self.chain.support_pose
+        self.chain.support_pose = (x, y, math.remainder(yaw + slip, math.tau))
+        self.slip_rad += slip
+
+
+def world_yaw_rate(gyro: ArrayLike, roll: float, pitch: float) -> float:
+    """Yaw rate about the vertical [rad/s] of a torso at ``roll``/``pitch`` [rad] from its gyro
+    (x, y, z) [rad/s]: the third row of ``Ry(pitch) Rx(roll)`` applied to the body rate; NaN
+    for a malformed or non-finite reading."""
+    g = np.asarray(gyro, dtype=float).ravel()
+    if g.size != 3 or not np.all(np.isfinite(g)):
+        return math.nan
+    cp = math.cos(pitch)
+    return -math.sin(pitch) * g[0] + cp * math.sin(roll) * g[1] + cp * math.cos(roll) * g[2]
+
+
 def _compose_step(a: Step, b: Step) -> Step:
     x, y, theta = compose((a.x, a.y, a.theta), b)
     return Step(x, y, theta)
 
 
-__all__ = ['LoadOdometry', 'OdometryParams', 'foot_forces', 'invert']
+__all__ = ['LoadOdometry', 'OdometryParams', 'foot_forces', 'invert', 'world_yaw_rate']
