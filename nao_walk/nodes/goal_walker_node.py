@@ -110,7 +110,7 @@ class GoalWalkerNode(Node):
         self.odom_count = 0
         self._goal_t = 0.0
         self._odom_t = 0.0
-        self._last_odom_wall: float | None = None    # node clock [s] at the last /odom
+        self._last_odom_s: float | None = None       # node clock [s] at the last /odom
         self._stale_at_count: int | None = None      # odom_count when /odom first looked stale
         self._goal_sent_ns = 0                       # publisher's source stamp of the goal
         self._own: deque[tuple[float, float, float]] = deque(maxlen=OWN_COMMANDS_KEPT)
@@ -198,7 +198,7 @@ class GoalWalkerNode(Node):
         self.robot = Pose2D(p.x, p.y, yaw_of_quaternion_wxyz((o.w, o.x, o.y, o.z)))
         self.odom_count += 1
         self._odom_t = stamp_to_s(msg.header.stamp)
-        self._last_odom_wall = self._now_s()
+        self._last_odom_s = self._now_s()
         if self.state != FollowState.WALKING or self.follower is None:
             return
         cmd = self.follower.update(self.robot, self._odom_t)
@@ -229,14 +229,14 @@ class GoalWalkerNode(Node):
         return response
 
     def _on_timer(self) -> None:
-        if (self.state == FollowState.WALKING and self._last_odom_wall is not None
-                and self._now_s() - self._last_odom_wall > self.cfg.walker.odom_timeout_s):
+        if (self.state == FollowState.WALKING and self._last_odom_s is not None
+                and self._now_s() - self._last_odom_s > self.cfg.walker.odom_timeout_s):
             # judged on the second tick: after this process was starved, the clock jumps ahead
             # before the /odom already queued is delivered (a CI run aborted a goal with 'no odom
             # for 1.82 s' while the estimator published every cycle); a real loss stays stale
             if self._stale_at_count == self.odom_count:
                 self._finish(FollowState.ABORTED,
-                             f'no odom for {self._now_s() - self._last_odom_wall:.2f} s',
+                             f'no odom for {self._now_s() - self._last_odom_s:.2f} s',
                              stop_walk=True, zero=True)
                 return
             self._stale_at_count = self.odom_count
