@@ -5,7 +5,8 @@ import math
 
 import pytest
 
-from nao_walk.estimation.load_odometry import LoadOdometry, OdometryParams, foot_forces, invert
+from nao_walk.estimation.load_odometry import LoadOdometry, OdometryParams, invert
+from nao_walk.estimation.support_foot import foot_forces
 from nao_walk.estimation.odometry import OdometryError, compose
 from nao_walk.lipm.phase import Side, Step
 
@@ -35,11 +36,13 @@ def test_chain_waits_for_the_load_and_the_pose_does_not_jump():
     odo = LoadOdometry(0.1, OdometryParams(0.6, 20.0, 0.15), Side.LEFT)
     com_in_right = (-0.02, 0.05)
     # the gait has switched to the right sole, the left one still carries 70 %: chain stays left
-    before = odo.update(1.00, Side.RIGHT, LEFT_IN_RIGHT, fsr(35.0, 15.0), com_in_right, 0.0)
+    before = odo.update(1.00, Side.RIGHT, LEFT_IN_RIGHT, fsr(35.0, 15.0), com_in_right,
+                        (0.0, 0.0, 0.0))
     assert odo.anchor == Side.LEFT and odo.handovers == 0
     assert before == pytest.approx((0.03, 0.0, 0.0))
     # the right sole takes 80 %: the chain passes through the FK step; same robot pose
-    after = odo.update(1.01, Side.RIGHT, LEFT_IN_RIGHT, fsr(10.0, 40.0), com_in_right, 0.0)
+    after = odo.update(1.01, Side.RIGHT, LEFT_IN_RIGHT, fsr(10.0, 40.0), com_in_right,
+                       (0.0, 0.0, 0.0))
     assert odo.anchor == Side.RIGHT and odo.handovers == 1
     assert odo.chain.support_pose == pytest.approx((0.05, -0.05, 0.0))
     assert after == pytest.approx(before)
@@ -49,7 +52,7 @@ def test_hysteresis_keeps_a_standing_robot_on_one_sole():
     odo = LoadOdometry(0.1, OdometryParams(0.6, 20.0, 0.15), Side.LEFT)
     for k, right_share in enumerate([0.45, 0.55, 0.58, 0.5, 0.42, 0.59] * 10):
         odo.update(0.01 * k, Side.LEFT, RIGHT_IN_LEFT, fsr(50 * (1 - right_share), 50 * right_share),
-                   (0.02, -0.05), 0.0)
+                   (0.02, -0.05), (0.0, 0.0, 0.0))
     assert odo.handovers == 0
 
 
@@ -57,13 +60,14 @@ def test_the_load_decides_also_against_the_gait():
     """A robot leaning onto the right foot while the gait stands on the left: the chain moves to
     the right sole (both planted, so the pose stays) and back when the weight returns."""
     odo = LoadOdometry(0.1, OdometryParams(0.6, 20.0, 0.15), Side.LEFT)
-    p0 = odo.update(0.0, Side.LEFT, RIGHT_IN_LEFT, fsr(45, 5), (0.02, -0.05), 0.0)
-    p1 = odo.update(0.01, Side.LEFT, RIGHT_IN_LEFT, fsr(5, 45), (0.02, -0.05), 0.0)
+    p0 = odo.update(0.0, Side.LEFT, RIGHT_IN_LEFT, fsr(45, 5), (0.02, -0.05), (0.0, 0.0, 0.0))
+    p1 = odo.update(0.01, Side.LEFT, RIGHT_IN_LEFT, fsr(5, 45), (0.02, -0.05), (0.0, 0.0, 0.0))
     assert odo.anchor == Side.RIGHT and p1 == pytest.approx(p0)
     for k in range(2, 60):     # long after the lag: the FSRs are loaded, so no gait fallback
-        odo.update(0.01 * k, Side.LEFT, RIGHT_IN_LEFT, fsr(5, 45), (0.02, -0.05), 0.0)
+        odo.update(0.01 * k, Side.LEFT, RIGHT_IN_LEFT, fsr(5, 45), (0.02, -0.05),
+                   (0.0, 0.0, 0.0))
     assert odo.anchor == Side.RIGHT and odo.handovers == 1
-    p2 = odo.update(0.6, Side.LEFT, RIGHT_IN_LEFT, fsr(45, 5), (0.02, -0.05), 0.0)
+    p2 = odo.update(0.6, Side.LEFT, RIGHT_IN_LEFT, fsr(45, 5), (0.02, -0.05), (0.0, 0.0, 0.0))
     assert odo.anchor == Side.LEFT and p2 == pytest.approx(p0)
 
 
@@ -71,9 +75,10 @@ def test_silent_fsrs_follow_the_gait_after_the_lag():
     odo = LoadOdometry(0.1, OdometryParams(0.6, 20.0, 0.15), Side.LEFT)
     silent = [float('nan')] * 8
     for k in range(15):                 # 0.00 .. 0.14 s after the gait's switch: wait
-        odo.update(1.0 + 0.01 * k, Side.RIGHT, LEFT_IN_RIGHT, silent, (0.0, 0.05), 0.0)
+        odo.update(1.0 + 0.01 * k, Side.RIGHT, LEFT_IN_RIGHT, silent, (0.0, 0.05),
+                   (0.0, 0.0, 0.0))
     assert odo.anchor == Side.LEFT
-    odo.update(1.15, Side.RIGHT, LEFT_IN_RIGHT, silent, (0.0, 0.05), 0.0)
+    odo.update(1.15, Side.RIGHT, LEFT_IN_RIGHT, silent, (0.0, 0.05), (0.0, 0.0, 0.0))
     assert odo.anchor == Side.RIGHT
     assert odo.chain.support_pose == pytest.approx((0.05, -0.05, 0.0))
 
@@ -88,9 +93,9 @@ def test_turning_steps_compose():
         on_old = fsr(40, 10) if old == Side.LEFT else fsr(10, 40)
         on_new = fsr(10, 40) if old == Side.LEFT else fsr(40, 10)
         # the gait switches first (its frame is the new sole), then the load arrives
-        odo.update(t, new, invert(new_in_old), on_old, (0.0, 0.0), 0.0)
+        odo.update(t, new, invert(new_in_old), on_old, (0.0, 0.0), (0.0, 0.0, 0.0))
         assert odo.anchor == old
-        odo.update(t + 0.01, new, invert(new_in_old), on_new, (0.0, 0.0), 0.0)
+        odo.update(t + 0.01, new, invert(new_in_old), on_new, (0.0, 0.0), (0.0, 0.0, 0.0))
         assert odo.anchor == new
         old, t = new, t + 0.3
     assert odo.handovers == 4
@@ -158,14 +163,16 @@ def test_yaw_gyro_learns_its_bias_standing_and_tracks_a_light_sole_turning():
     odo = _gyro_odometry()
     t = 0.0
     for _ in range(500):                  # 5 s standing on both soles, gyro bias 0.01 rad/s
-        odo.update(t, Side.LEFT, RIGHT_IN_LEFT, fsr(26, 26), (0.0, -0.05), 0.0, 0.01)
+        odo.update(t, Side.LEFT, RIGHT_IN_LEFT, fsr(26, 26), (0.0, -0.05), (0.0, 0.0, 0.0),
+                   [0, 0, 0.01])
         t += 0.01
     assert odo.gyro_bias == pytest.approx(0.01, abs=1e-4)
     assert odo.chain.support_pose[2] == pytest.approx(0.0)
     # the left sole carries 20 N (below 35 N firm) and the whole robot turns at 0.5 rad/s with
     # the torso fixed on the sole (FK yaw unchanged): the sole itself turns on the floor
     for _ in range(10):
-        odo.update(t, Side.LEFT, RIGHT_IN_LEFT, fsr(20, 0), (0.0, -0.05), 0.0, 0.5 + 0.01)
+        odo.update(t, Side.LEFT, RIGHT_IN_LEFT, fsr(20, 0), (0.0, -0.05), (0.0, 0.0, 0.0),
+                   [0, 0, 0.5 + 0.01])
         t += 0.01
     assert odo.chain.support_pose[2] == pytest.approx(0.05, abs=2e-3)
     assert odo.slip_rad == pytest.approx(0.05, abs=2e-3)
@@ -173,7 +180,8 @@ def test_yaw_gyro_learns_its_bias_standing_and_tracks_a_light_sole_turning():
     # the robot yaw follows the FK torso yaw instead
     yaw0 = odo.chain.support_pose[2]
     for k in range(10):
-        odo.update(t, Side.LEFT, RIGHT_IN_LEFT, fsr(50, 0), (0.0, -0.05), 0.005 * (k + 1), 0.51)
+        odo.update(t, Side.LEFT, RIGHT_IN_LEFT, fsr(50, 0), (0.0, -0.05),
+                   (0.0, 0.0, 0.005 * (k + 1)), [0, 0, 0.51])
         t += 0.01
     assert odo.chain.support_pose[2] == pytest.approx(yaw0)
 
@@ -181,7 +189,8 @@ def test_yaw_gyro_learns_its_bias_standing_and_tracks_a_light_sole_turning():
 def test_without_a_yaw_gyro_the_rate_is_ignored():
     odo = LoadOdometry(0.1, OdometryParams(0.6, 20.0, 0.15, False, 35.0, 0.5), Side.LEFT)
     for k in range(20):
-        odo.update(0.01 * k, Side.LEFT, RIGHT_IN_LEFT, fsr(20, 0), (0.0, -0.05), 0.0, 1.0)
+        odo.update(0.01 * k, Side.LEFT, RIGHT_IN_LEFT, fsr(20, 0), (0.0, -0.05), (0.0, 0.0, 0.0),
+                   [0, 0, 1.0])
     assert odo.chain.support_pose[2] == 0.0 and odo.slip_rad == 0.0
 
 

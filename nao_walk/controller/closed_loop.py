@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 
 from nao_walk.description.robot_model import JOINT_NAMES
 from nao_walk.estimation.fall_detector import FallDetector
-from nao_walk.estimation.load_odometry import LoadOdometry, world_yaw_rate
+from nao_walk.estimation.load_odometry import LoadOdometry
 from nao_walk.estimation.support_foot import foot_load
 from nao_walk.gait.ankle_balance import AnkleBalance, AnkleOffsets
 from nao_walk.lipm.pendulum_model import FootLoad
@@ -81,8 +81,7 @@ class WalkController:
         origin = self._filter_origin()
         est = self.estimator.update(t, q_meas, gyro, accel, fsr, support, origin)
         self.odom = self.odometry.update(t, est.support, est.other_sole, fsr,
-                                         (est.com.x, est.com.y), est.torso_rpy[2],
-                                         world_yaw_rate(gyro, est.torso_rpy[0], est.torso_rpy[1]))
+                                         (est.com.x, est.com.y), est.torso_rpy, gyro)
         share, force = foot_load(fsr, support.other)
         targets = self.walker.update(t, est.com, est.support, fallen=fallen,
                                      load=FootLoad(share, force))

@@ -44,6 +44,7 @@ from numpy.typing import ArrayLike
 
 from nao_walk.description.params import config_defaults
 from nao_walk.estimation.odometry import FootstepOdometry, OdometryError, compose
+from nao_walk.estimation.support_foot import foot_forces
 from nao_walk.lipm.phase import Side, Step
 
 
@@ -76,16 +77,6 @@ def invert(step: Step) -> Step:
     return Step(-c * step.x - s * step.y, s * step.x - c * step.y, -step.theta)
 
 
-def foot_forces(fsr: ArrayLike) -> tuple[float, float]:
-    """Total FSR force [N] under the left and the right sole (8 cells, LFsr* then RFsr*);
-    non-finite or negative cells count 0, a malformed array gives (0, 0)."""
-    f = np.asarray(fsr, dtype=float).ravel()
-    if f.size != 8:
-        return 0.0, 0.0
-    f = np.where(np.isfinite(f) & (f > 0.0), f, 0.0)
-    return float(f[:4].sum()), float(f[4:].sum())
-
-
 class LoadOdometry:
     """Footstep odometry whose chain passes to a sole when it takes the load (module docstring).
 
@@ -114,17 +105,21 @@ class LoadOdometry:
         return self.chain.steps
 
     def update(self, t: float, support: Side, other_sole: Step, fsr: ArrayLike,
-               com_xy: tuple[float, float], torso_yaw: float,
-               yaw_rate: float | None = None) -> tuple[float, float, float]:
+               com_xy: tuple[float, float], torso_rpy: tuple[float, float, float],
+               gyro: ArrayLike | None = None) -> tuple[float, float, float]:
         """One cycle at time ``t`` [s]; returns the robot pose ``(x, y, yaw)`` in ``odom``.
 
         ``support``: the gait's support sole, the frame of ``other_sole`` (FK pose of the other
-        sole [m, m, rad]), ``com_xy`` (CoM ground projection [m]) and ``torso_yaw`` [rad];
-        ``fsr``: the 8 cell forces [N]; ``yaw_rate``: torso yaw rate about the vertical from
-        the gyro [rad/s] (used with ``yaw_gyro`` only; None or NaN: no slip tracking)."""
+        sole [m, m, rad]), ``com_xy`` (CoM ground projection [m]) and ``torso_rpy`` (torso
+        roll, pitch to the ground, yaw to the sole [rad]); ``fsr``: the 8 cell forces [N];
+        ``gyro``: the torso gyro (x, y, z) [rad/s] (used with ``yaw_gyro`` only; None or
+        non-finite: no slip tracking)."""
         p = self.params
+        torso_yaw = torso_rpy[2]
+        left, right = foot_forces(fsr)
         if p.yaw_gyro:
-            self._track_slip(t, support, other_sole, fsr, torso_yaw, yaw_rate)
+            rate = math.nan if gyro is None else world_yaw_rate(gyro, torso_rpy[0], torso_rpy[1])
+            self._track_slip(t, support, other_sole, left, right, torso_yaw, rate)
         anchor = self.anchor
         if anchor == support:
             self._gait_switch_t = None
@@ -133,7 +128,6 @@ class LoadOdometry:
             if self._gait_switch_t is None:
                 self._gait_switch_t = t
             other_in_anchor = invert(other_sole)
-        left, right = foot_forces(fsr)
         total = left + right
         other_share = (left if anchor == Side.RIGHT else right) / total if total > 0 else 0.0
         loaded = total >= p.handover_min_force_n and other_share > p.handover_share
@@ -141,31 +135,29 @@ class LoadOdometry:
         # when it disagrees with the gait (a standing robot leaning on its other foot)
         overdue = (total < p.handover_min_force_n and self._gait_switch_t is not None
                    and t - self._gait_switch_t >= p.handover_max_lag_s - 1e-9)
-        if (loaded or overdue) and all(math.isfinite(v) for v in (other_in_anchor.x, other_in_anchor.y,
-                                                         other_in_anchor.theta)):
-            self.chain.on_switch(other_in_anchor)
+        step = other_in_anchor
+        if (loaded or overdue) and all(map(math.isfinite, (step.x, step.y, step.theta))):
+            self.chain.on_switch(step)
             self._gait_switch_t = None
         com = Step(com_xy[0], com_xy[1], torso_yaw)
         if self.anchor != support:
             com = _compose_step(invert(other_sole), com)
         return self.chain.robot_pose(com.x, com.y, com.theta)
 
-
-    def _track_slip(self, t: float, support: Side, other_sole: Step, fsr: ArrayLike,
-                    torso_yaw: float, yaw_rate: float | None) -> None:
+    def _track_slip(self, t: float, support: Side, other_sole: Step, left: float, right: float,
+                    torso_yaw: float, yaw_rate: float) -> None:
         """Add the anchor sole's turn on the floor in the last cycle (module docstring)."""
         p = self.params
         anchor = self.anchor
         rel = torso_yaw if anchor == support else torso_yaw - other_sole.theta
         last, self._last = self._last, (t, anchor, rel)
-        if (last is None or last[1] != anchor or yaw_rate is None
+        if (last is None or last[1] != anchor
                 or not (math.isfinite(yaw_rate) and math.isfinite(rel))):
             return
         dt = t - last[0]
         if not (0.0 < dt < 0.1):
             return
         d_rel = math.remainder(rel - last[2], math.tau)
-        left, right = foot_forces(fsr)
         firm = p.slip_firm_force_n
         if left + right >= firm and min(left, right) >= 0.25 * firm:
             alpha = min(1.0, dt / p.gyro_bias_time_s)
@@ -195,4 +187,4 @@ def _compose_step(a: Step, b: Step) -> Step:
     return Step(x, y, theta)
 
 
-__all__ = ['LoadOdometry', 'OdometryParams', 'foot_forces', 'invert', 'world_yaw_rate']
+__all__ = ['LoadOdometry', 'OdometryParams', 'invert', 'world_yaw_rate']

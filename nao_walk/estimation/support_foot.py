@@ -127,6 +127,13 @@ CELL_WEIGHTS = np.array([OUTER_WEIGHT, INNER_WEIGHT, OUTER_WEIGHT, INNER_WEIGHT,
                          INNER_WEIGHT, OUTER_WEIGHT, INNER_WEIGHT, OUTER_WEIGHT])
 
 
+def foot_forces(forces: ArrayLike) -> tuple[float, float]:
+    """Total force [N] under the left and the right sole (8 cells, LFsr* then RFsr*);
+    non-finite or negative cells count 0, a malformed array gives (0, 0)."""
+    f, _ = _clean(forces)
+    return float(f[:4].sum()), float(f[4:].sum())
+
+
 def foot_load(forces: ArrayLike, side: Side) -> tuple[float, float]:
     """(weighted share, force [N]) of the foot ``side``: ``sum_side w_i F_i / sum w_i F_i``
     over all 8 cells (0.5 with no load at all); non-finite/negative cells count 0."""

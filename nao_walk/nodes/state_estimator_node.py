@@ -41,7 +41,7 @@ from nao_walk.interfaces.records import GaitCommandRecord, RecordCodec, RecordEr
 from nao_walk.nodes.record_convert import EstimatorHint, estimator_hint, sole_frame
 from nao_walk.lipm.phase import Side
 from nao_walk.description.transforms import quaternion_wxyz_of_yaw
-from nao_walk.estimation.load_odometry import LoadOdometry, world_yaw_rate
+from nao_walk.estimation.load_odometry import LoadOdometry
 from nao_walk.description.robot_model import JOINT_NAMES
 from nao_walk.interfaces.stamps import stamp_to_ns, stamp_to_s
 from nao_walk.nodes.feedback_hold import FeedbackHold
@@ -192,8 +192,7 @@ class StateEstimatorNode(Node):
         imu.linear_acceleration.x, imu.linear_acceleration.y, imu.linear_acceleration.z = ax, ay, az
         self.pub_torso.publish(imu)
         x, y, yaw = self.odometry.update(t, est.support, est.other_sole, entry['fsr'],
-                                         (est.com.x, est.com.y), est.torso_rpy[2],
-                                         world_yaw_rate(gyro, est.torso_rpy[0], est.torso_rpy[1]))
+                                         (est.com.x, est.com.y), est.torso_rpy, gyro)
         odom = Odometry()
         odom.header.stamp = stamp
         odom.header.frame_id = 'odom'
