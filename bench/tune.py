@@ -2,7 +2,8 @@
 
 Every candidate runs every case: noise seeds × push phases (default 2 × 2 = 4 cases of 10 s at
 0.2 m/s, a 1.2 N s push from the left, right, front and back at 25 % / 75 % of a left-support
-phase); the objective (nao_walk/tuning/objective.py) weighs falls, pushes not survived, speed
+phase), plus ``--commands`` cases without a push (per noise seed: backward, sideways, turning,
+in place); the objective (nao_walk/tuning/objective.py) weighs falls, pushes not survived, speed
 not reached, tracking error and joint power. Trials go to a CSV (one row per candidate, the
 shipped configuration first), the best set to a partial config/walk.yaml that the nodes load
 with ``--ros-args -p config_overlay:=tuned/walk`` and the in-process loop with
@@ -11,6 +12,8 @@ with ``--ros-args -p config_overlay:=tuned/walk`` and the in-process loop with
 Examples:
   .venv/bin/python bench/tune.py --evaluations 160 --jobs 2          # a full run
   .venv/bin/python bench/tune.py --evaluations 160 --jobs 2 --resume  # continue it
+  .venv/bin/python bench/tune.py --space config/tuned/space_v3.yaml --evaluations 80 --sigma 0.2 \
+      --commands 0,0,0 0.1,0,0 ' -0.1,0,0' 0,0.1,0 0,0,0.4 0.25,0,0 --jobs 2  # every direction
   .venv/bin/python bench/tune.py --evaluations 8 --population 4 --duration 3 --push-after 2 \\
       --seeds 0 --phases 0.5 --csv /tmp/t.csv --out /tmp/t.yaml     # a smoke test
 """
@@ -48,6 +51,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                    help=f'earliest push time [s] (default {d.push_after_s})')
     p.add_argument('--vx', type=float, default=d.vx_mps,
                    help=f'forward command [m/s] (default {d.vx_mps})')
+    p.add_argument('--commands', nargs='+', default=[], metavar='VX,VY,WZ',
+                   help="extra cases without a push, per noise seed: 'vx,vy,wz' [m/s, m/s, "
+                        "rad/s]; write ' -0.1,0,0' for a negative vx (default none)")
     p.add_argument('--duration', type=float, default=d.duration_s,
                    help=f'sim time per case [s] (default {d.duration_s})')
     p.add_argument('--space', help='YAML file section.key: [low, high] (default: built-in)')
@@ -62,12 +68,22 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     return p.parse_args(argv)
 
 
+def parse_command(text: str) -> tuple[float, float, float]:
+    """'vx,vy,wz' -> three floats (argparse error otherwise)."""
+    try:
+        vx, vy, wz = (float(v) for v in text.split(','))
+    except ValueError:
+        raise SystemExit(f"tune.py: --commands takes 'vx,vy,wz', got {text!r}") from None
+    return vx, vy, wz
+
+
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     settings = TuneSettings(evaluations=args.evaluations, population=args.population,
                             sigma=args.sigma, seed=args.seed, noise_seeds=tuple(args.seeds),
                             push_phases=tuple(args.phases), push_impulse_ns=args.push,
                             push_after_s=args.push_after, vx_mps=args.vx,
+                            commands=tuple(parse_command(c) for c in args.commands),
                             duration_s=args.duration, jobs=args.jobs)
     space = ParameterSpace.from_file(args.space) if args.space else ParameterSpace()
     tuner = Tuner(settings, space, Objective())

@@ -4,7 +4,7 @@ import math
 import pytest
 
 from nao_walk.tuning.cases import Case, Push
-from nao_walk.tuning.objective import Objective
+from nao_walk.tuning.objective import YAW_LEVER_M, Objective
 
 
 def _m(survived, v, err, power, push=math.nan):
@@ -36,3 +36,13 @@ def test_a_fall_before_the_window_counts_as_standing_still_and_a_lost_push():
 def test_one_metrics_dict_per_case():
     with pytest.raises(ValueError):
         Objective().terms([Case()], [])
+
+
+def test_a_yaw_rate_error_counts_at_the_lever():
+    turn = Case(vx_mps=0.0, wz_radps=0.4, duration_s=11.0)
+    m = _m(10.0, 0.0, 0.03, 0.0)
+    m['yaw_rate_radps'] = 0.24                          # 0.16 rad/s short of the command
+    t = Objective().terms([turn], [m])
+    assert t['track'] == pytest.approx(math.hypot(0.03, YAW_LEVER_M * 0.16) / 0.1)
+    m['yaw_rate_radps'] = math.nan                      # no window: the yaw is left out
+    assert Objective().terms([turn], [m])['track'] == pytest.approx(0.3)

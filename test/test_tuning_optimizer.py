@@ -7,7 +7,7 @@ import yaml
 
 from nao_walk.controller.walk_config import WalkConfig, read_overrides
 from nao_walk.tuning.cases import Case
-from nao_walk.tuning.optimizer import TuneError, TuneSettings, Tuner
+from nao_walk.tuning.optimizer import TuneError, TuneSettings, Tuner, default_cases
 from nao_walk.tuning.space import ParameterSpace
 
 SPACE = {'swing.step_height_m': (0.02, 0.04), 'speed.kp_rad_per_mps': (0.0, 0.3)}
@@ -65,3 +65,20 @@ def test_resume_continues_exactly_like_one_run(tmp_path, monkeypatch):
 def test_settings_are_checked():
     with pytest.raises(TuneError):
         Tuner(TuneSettings(population=2))
+
+
+def test_commands_add_one_unpushed_case_per_seed_and_command():
+    s = TuneSettings(noise_seeds=(0, 1), push_phases=(0.5,),
+                     commands=((0.0, 0.0, 0.0), (-0.1, 0.0, 0.0), (0.0, 0.0, 0.4)))
+    cases = default_cases(s)
+    assert len(cases) == 2 + 2 * 3
+    assert all(c.push is not None and c.vx_mps == 0.2 for c in cases[:2])
+    extra = cases[2:]
+    assert all(c.push is None for c in extra)
+    assert [(c.seed, c.vx_mps, c.vy_mps, c.wz_radps) for c in extra[:3]] == [
+        (0, 0.0, 0.0, 0.0), (0, -0.1, 0.0, 0.0), (0, 0.0, 0.0, 0.4)]
+    assert {c.seed for c in extra[3:]} == {1}
+    with pytest.raises(TuneError):
+        Tuner(TuneSettings(commands=((0.1, float('nan'), 0.0),)))
+    with pytest.raises(TuneError):
+        Tuner(TuneSettings(commands=((0.1, 0.0),)))

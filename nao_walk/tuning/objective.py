@@ -7,10 +7,13 @@ forward speed of a case and T its walking time (duration − walk_from):
       + w_push  · mean over push cases (1 − push_survived)     pushes not survived
                   (a push that never started counts as not survived)
       + w_speed · mean(max(0, v* − v_true) / max(v*, 0.05))    speed not reached (fraction)
-      + w_track · mean(tracking_error_mps) / 0.1               tracking error per 0.1 m/s
+      + w_track · mean(hypot(tracking_error_mps, L · yaw error)) / 0.1
+                                                               tracking error per 0.1 m/s
       + w_power · mean(power_w) / 100                          energy per 100 W
 
-A case that fell contributes its window speed if it had one; a case without a window speed (fell
+The yaw-rate error |yaw_rate_radps − wz*| [rad/s] counts as a speed error at the lever
+L = :data:`YAW_LEVER_M` (0.25 m: missing 0.4 rad/s weighs like missing 0.1 m/s); it is left out
+where a case has no yaw rate. A case that fell contributes its window speed if it had one; a case without a window speed (fell
 before the window) counts as v_true = 0 and tracking error = |v*|. Default weights
 (:class:`Objective`): falls 10, pushes 5, speed 3, tracking 1, power 0.2 — a fall outweighs
 every gain in speed or energy; among candidates that survive everything, speed reached and
@@ -23,6 +26,9 @@ from dataclasses import asdict, dataclass
 from typing import Mapping, Sequence
 
 from nao_walk.tuning.cases import Case
+
+YAW_LEVER_M = 0.25
+"""Lever [m] turning a yaw-rate error [rad/s] into the tracking term's speed error [m/s]."""
 
 
 @dataclass(frozen=True)
@@ -44,8 +50,12 @@ class Objective:
             fall.append(1.0 - min(1.0, m['survived_s'] / walk_s))
             v = m['v_true_mps']
             err = m['tracking_error_mps']
+            yaw = m.get('yaw_rate_radps', math.nan)
             if math.isnan(v):
                 v, err = 0.0, math.hypot(case.vx_mps, case.vy_mps)
+                yaw = 0.0
+            if math.isfinite(yaw):
+                err = math.hypot(err, YAW_LEVER_M * (yaw - case.wz_radps))
             speed.append(max(0.0, case.vx_mps - v) / max(case.vx_mps, 0.05))
             track.append(err)
             power.append(m['power_w'])
@@ -67,4 +77,4 @@ class Objective:
         return asdict(self)
 
 
-__all__ = ['Objective']
+__all__ = ['Objective', 'YAW_LEVER_M']

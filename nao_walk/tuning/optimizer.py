@@ -19,6 +19,7 @@ is refused. Same settings and seed → same trials, whatever ``jobs``.
 from __future__ import annotations
 
 import csv
+import math
 import shlex
 import sys
 import time
@@ -57,6 +58,10 @@ class TuneSettings:
     push_impulse_ns: float = 1.2
     push_after_s: float = 5.0
     vx_mps: float = 0.2
+    # extra cases without a push, one per noise seed and command (vx [m/s], vy [m/s], wz
+    # [rad/s]): the walk in other directions and in place, so that a set tuned for one speed
+    # does not lose the others
+    commands: tuple[tuple[float, float, float], ...] = ()
     duration_s: float = 10.0
     jobs: int = 1
 
@@ -65,11 +70,15 @@ class TuneSettings:
             raise TuneError('need evaluations >= 1, population >= 4 and a noise seed')
         if not (self.sigma > 0.0 and self.duration_s > self.push_after_s):
             raise TuneError('need sigma > 0 and duration_s > push_after_s')
+        for cmd in self.commands:
+            if len(cmd) != 3 or not all(math.isfinite(float(v)) for v in cmd):
+                raise TuneError(f'a command is three finite numbers vx, vy, wz, got {cmd!r}')
 
 
 def default_cases(s: TuneSettings) -> list[Case]:
     """noise seeds × push phases; the push direction cycles through ``push_directions`` over
-    the cases (4 cases by default: 2 seeds × 2 phases, pushed from left, right, front, back)."""
+    the cases (4 cases by default: 2 seeds × 2 phases, pushed from left, right, front, back);
+    then noise seeds × ``commands`` without a push."""
     cases = []
     for seed in s.noise_seeds:
         for phase in s.push_phases:
@@ -77,6 +86,10 @@ def default_cases(s: TuneSettings) -> list[Case]:
             push = (Push(direction, s.push_impulse_ns, s.push_after_s, phase)
                     if s.push_impulse_ns > 0 else None)
             cases.append(Case(seed=seed, vx_mps=s.vx_mps, duration_s=s.duration_s, push=push))
+    for seed in s.noise_seeds:
+        for vx, vy, wz in s.commands:
+            cases.append(Case(seed=seed, vx_mps=float(vx), vy_mps=float(vy), wz_radps=float(wz),
+                              duration_s=s.duration_s))
     return cases
 
 
@@ -268,7 +281,9 @@ def write_best(path: str | Path, tuner: Tuner, result: TuneResult,
     s = tuner.settings
     command = command or ' '.join(shlex.quote(a) for a in sys.argv)
     cases = '; '.join(
-        f'seed {c.seed} vx {c.vx_mps} m/s {c.duration_s:g} s'
+        f'seed {c.seed} vx {c.vx_mps} m/s'
+        + (f' vy {c.vy_mps} m/s' if c.vy_mps else '') + (f' wz {c.wz_radps} rad/s' if c.wz_radps else '')
+        + f' {c.duration_s:g} s'
         + (f' push {c.push.impulse_ns} N s from {c.push.direction} at phase {c.push.phase}'
            if c.push else '') for c in tuner.cases)
     lines = [
