@@ -12,7 +12,8 @@ from nao_walk.lipm import alternative as lipm_alternative
 from nao_walk.lipm import exact_flow as lipm_flow
 from nao_walk.lipm import types as lipm_types
 from nao_walk.lipm.phase import (ComState, LipmError, LipmParams, Side, Status, StepCommand, com_at,
-                           commanded_step, fit_y, flow, plan_x, predict, solve_switch_times,
+                           commanded_step, fit_y, flow, half_phase_s, plan_x, predict,
+                           side_step_extra, solve_switch_times,
                            to_next_frame, update_from_measurement)
 
 P = LipmParams()
@@ -124,12 +125,43 @@ def test_plan_x_step_limited_keeps_continuity():
 def test_commanded_step_side_and_turn():
     T = P.nominal_phase_s
     s = commanded_step(P, Side.RIGHT, StepCommand(0.2, 0.05, 0.3))  # next foot is the left one
-    assert s.x == pytest.approx(0.2 * T) and s.y == pytest.approx(0.10 + 0.1 * T)
+    e = side_step_extra(P, 0.05)
+    assert s.x == pytest.approx(0.2 * T) and s.y == pytest.approx(0.10 + e)
     assert s.theta == pytest.approx(0.6 * T)
+    # the wide step lengthens the phases it joins, so it opens wider than 2 vy T
+    assert e > 2 * 0.05 * T
+    assert commanded_step(P, Side.RIGHT, StepCommand(0.0, 0.05, 0.0),
+                          fixed_phase=True).y == pytest.approx(0.10 + 0.1 * T)
     s = commanded_step(P, Side.LEFT, StepCommand(0.2, 0.05, 0.3))   # closing step
     assert s.y == pytest.approx(-0.10) and s.theta == 0.0
     s = commanded_step(P, Side.LEFT, StepCommand(5.0, 0.0, 0.0))
     assert s.x == P.step_x_max_m
+
+
+def test_side_step_extra_walks_the_commanded_side_speed():
+    for vy in (0.02, 0.05, 0.07, -0.05):
+        e = side_step_extra(P, vy)
+        assert e * vy > 0 and abs(e) < P.step_y_extra_max_m
+        pair = 2.0 * (half_phase_s(P, P.foot_separation_m)
+                      + half_phase_s(P, P.foot_separation_m + abs(e)))
+        assert abs(e) / pair == pytest.approx(abs(vy), rel=1e-9)
+    assert side_step_extra(P, 1.0) == P.step_y_extra_max_m        # bounded by the reach
+    assert side_step_extra(P, -1.0) == -P.step_y_extra_max_m
+    assert side_step_extra(P, 0.0) == 0.0
+
+
+def test_the_ideal_pendulum_walks_the_commanded_side_speed():
+    # ideal LIPM, planner every cycle: the mean lateral speed over whole open/close pairs
+    for vy in (0.03, 0.06):
+        records, samples, _ = simulate(StepCommand(0.0, vy), 18)
+        assert not any(r.get('fell') for r in records)
+        t = np.array([s[0] for s in samples])
+        y = np.array([s[2] for s in samples])
+        ends = np.cumsum([r['duration'] for r in records])
+        a, b = ends[3], ends[15]          # 12 phases = 6 pairs after the start
+        ia, ib = np.searchsorted(t, [a, b])
+        speed = (y[ib] - y[ia]) / (t[ib] - t[ia])
+        assert speed == pytest.approx(vy, rel=0.02)   # 2 vy T: 17 % short at 0.06
 
 
 def simulate(cmd, n_phases, push=None, dt=0.01, params=P):

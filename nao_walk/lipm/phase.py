@@ -76,6 +76,7 @@ __all__ = [
     'fit_x_window', 'alternative_step', 'plan_x_alternative', 'AlternativeXEstimator',
     # this module
     'solve_switch_times', 'widen_lateral_offset', 'fit_y', 'plan_x', 'commanded_step',
+    'half_phase_s', 'side_step_extra',
     'origin_y', 'lateral_origin_shift', 'update_from_measurement', 'com_at',
     'next_phase_com_in_current', 'predict', 'to_next_frame',
 ]
@@ -192,17 +193,60 @@ def plan_x(k: float, t: float, t_e: float, next_t_b: float, x: float, xd: float,
     return XPlan(r, x0, xd0, step, nx0, nxd0, status)
 
 
-def commanded_step(params: LipmParams, side: Side, cmd: StepCommand) -> Step:
+def half_phase_s(params: LipmParams, separation_m: float) -> float:
+    """Time [s] from the lateral reversal to the switch onto a foot ``separation_m`` [m] away
+    (eq. 8.7 for a symmetric reversal at ``|y0| = lateral_y0_m``): ``cosh(k t) = D / (2 |y0|)``."""
+    return math.acosh(max(separation_m / (2.0 * params.lateral_y0_m), 1.0)) / params.k
+
+
+def side_step_extra(params: LipmParams, vy: float) -> float:
+    """Lateral step beyond ``foot_separation_m`` [m] (signed like ``vy``) that walks ``vy``
+    [m/s] sideways. A side step opens by ``e`` and the next one closes it; the lateral pendulum,
+    not the clock, sets how long these two phases last: each phase runs from the switch onto
+    one step to the switch onto the next, ``t_half(D) + t_half(D + e)``
+    (:func:`half_phase_s`), so the mean speed is ``e / (2 (t_half(D) + t_half(D + e)))``.
+    Solved for ``e`` by bisection (the right side grows more slowly than ``e``) and bounded by
+    ``step_y_extra_max_m``. ``2 |vy| T_nominal`` (thesis 8.2) ignores that the wide step
+    lengthens both phases: at 0.1 m/s it walked 0.078 m/s."""
+    speed = abs(vy)
+    cap = params.step_y_extra_max_m
+    if speed == 0.0 or cap <= 0.0:
+        return 0.0
+    sep = params.foot_separation_m
+    t_sep = half_phase_s(params, sep)
+
+    def short(e: float) -> float:   # > 0 once e walks faster than |vy|
+        return e - 2.0 * speed * (t_sep + half_phase_s(params, sep + e))
+
+    if short(cap) <= 0.0:
+        return math.copysign(cap, vy)
+    lo, hi = 0.0, cap
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if short(mid) < 0.0 else (lo, mid)
+    return math.copysign(hi, vy)
+
+
+def commanded_step(params: LipmParams, side: Side, cmd: StepCommand,
+                   fixed_phase: bool = False) -> Step:
     """Step for a commanded velocity with the nominal phase duration ``T`` (8.2
-    'Laufgeschwindigkeit'): ``s_x = v_x T``; side steps and turns open with the foot on the
-    side of motion (``2 v_y T``, ``2 w_z T``) and close with the other one, so the mean over two
-    phases equals the command. Clipped to the step limits.
+    'Laufgeschwindigkeit'): ``s_x = v_x T``; turns open with the foot on the side of motion
+    (``2 w_z T``) and close with the other one, so the mean over two phases equals the command.
+    Side steps open by :func:`side_step_extra` (the phases a wide step takes), or with
+    ``fixed_phase`` (phases of a fixed duration, e.g. the preview strategy) by ``2 v_y T``.
+    Clipped to the step limits.
     """
     period = params.nominal_phase_s
     toward = -float(side)  # lateral direction of the next support foot
     sx = min(max(cmd.vx * period, params.step_x_min_m), params.step_x_max_m)
-    extra = 2.0 * cmd.vy * period if cmd.vy * toward > 0 else 0.0
-    extra = math.copysign(min(abs(extra), params.step_y_extra_max_m), extra)
+    if cmd.vy * toward > 0:
+        if fixed_phase:
+            extra = 2.0 * cmd.vy * period
+            extra = math.copysign(min(abs(extra), params.step_y_extra_max_m), extra)
+        else:
+            extra = side_step_extra(params, cmd.vy)
+    else:
+        extra = 0.0
     theta = 2.0 * cmd.wz * period if cmd.wz * toward > 0 else 0.0
     theta = min(max(theta, -params.step_theta_max_rad), params.step_theta_max_rad)
     return Step(sx, toward * params.foot_separation_m + extra, theta)

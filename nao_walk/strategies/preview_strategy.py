@@ -130,7 +130,8 @@ class PreviewWalkingModel:
         """:func:`commanded_step` for phases of ``phase_s`` (it assumes the pendulum's
         nominal phase): the command is scaled by ``phase_s / nominal_phase_s``."""
         r = self.opt.phase_s / self.lp.nominal_phase_s
-        return commanded_step(self.lp, side, StepCommand(cmd.vx * r, cmd.vy * r, cmd.wz * r))
+        return commanded_step(self.lp, side, StepCommand(cmd.vx * r, cmd.vy * r, cmd.wz * r),
+                              fixed_phase=True)
 
     def _step(self, side: Side, cmd) -> Step:
         if self.final_phase:
