@@ -201,3 +201,16 @@ def test_walks_sideways_at_0p15_mps_for_10_s():
     assert not log.fallen
     y = np.array(log.torso)[:, 1]
     assert y[-1] - y[100] > 0.6           # measured (seed 0): 0.082 m/s, 55 % of the command
+
+
+def test_the_tuned_v3_overlay_walks_025_mps_and_stands_without_drift():
+    """config/tuned/walk_v3.yaml (opt-in): 0.25 m/s, where the shipped set falls within 5 s,
+    walks 12 s; in place it does not drift (shipped: -0.02 m/s)."""
+    from nao_walk.controller.walk_config import read_overrides
+    from nao_walk.tuning.cases import Case, run_case
+    over = read_overrides('tuned/walk_v3')
+    fast = run_case(over, Case(seed=0, vx_mps=0.25, duration_s=12.0))
+    assert fast['fallen'] == 0.0
+    assert fast['v_true_mps'] == pytest.approx(0.25, abs=0.03)
+    still = run_case(over, Case(seed=0, vx_mps=0.0, duration_s=12.0))
+    assert still['fallen'] == 0.0 and abs(still['v_true_mps']) < 0.01
