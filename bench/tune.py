@@ -12,7 +12,7 @@ with ``--ros-args -p config_overlay:=tuned/walk`` and the in-process loop with
 Examples:
   .venv/bin/python bench/tune.py --evaluations 160 --jobs 2          # a full run
   .venv/bin/python bench/tune.py --evaluations 160 --jobs 2 --resume  # continue it
-  .venv/bin/python bench/tune.py --space config/tuned/space_v3.yaml --evaluations 80 --sigma 0.2 \
+  .venv/bin/python bench/tune.py --space config/tuned/space_v3.yaml --evaluations 80 --sigma 0.2 \\
       --commands 0,0,0 0.1,0,0 ' -0.1,0,0' 0,0.1,0 0,0,0.4 0.25,0,0 --jobs 2  # every direction
   .venv/bin/python bench/tune.py --evaluations 8 --population 4 --duration 3 --push-after 2 \\
       --seeds 0 --phases 0.5 --csv /tmp/t.csv --out /tmp/t.yaml     # a smoke test

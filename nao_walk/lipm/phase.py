@@ -56,6 +56,7 @@ safe fallback. :class:`LipmError` is raised only for an invalid static configura
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import replace
 
@@ -207,8 +208,14 @@ def side_step_extra(params: LipmParams, vy: float) -> float:
     (:func:`half_phase_s`), so the mean speed is ``e / (2 (t_half(D) + t_half(D + e)))``.
     Solved for ``e`` by bisection (the right side grows more slowly than ``e``) and bounded by
     ``step_y_extra_max_m``. ``2 |vy| T_nominal`` (thesis 8.2) ignores that the wide step
-    lengthens both phases: at 0.1 m/s it walked 0.078 m/s."""
-    speed = abs(vy)
+    lengthens both phases: at 0.05 m/s it walked 0.040 m/s (in-process loop, 30 s, 3 seeds)."""
+    return math.copysign(_side_step_width(params, abs(vy)), vy)
+
+
+@functools.lru_cache(maxsize=256)
+def _side_step_width(params: LipmParams, speed: float) -> float:
+    """|e| of :func:`side_step_extra` for ``speed`` = |vy| (cached: the planner asks every
+    cycle with the same command)."""
     cap = params.step_y_extra_max_m
     if speed == 0.0 or cap <= 0.0:
         return 0.0
@@ -219,12 +226,12 @@ def side_step_extra(params: LipmParams, vy: float) -> float:
         return e - 2.0 * speed * (t_sep + half_phase_s(params, sep + e))
 
     if short(cap) <= 0.0:
-        return math.copysign(cap, vy)
+        return cap
     lo, hi = 0.0, cap
     for _ in range(40):
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if short(mid) < 0.0 else (lo, mid)
-    return math.copysign(hi, vy)
+    return hi
 
 
 def commanded_step(params: LipmParams, side: Side, cmd: StepCommand,
