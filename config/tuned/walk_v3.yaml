@@ -7,6 +7,10 @@
 # walking is lost: -0.1 m/s walks -0.029 (shipped -0.105). The shipped backward walk rides on the
 # in-place drift that the 3 cm swing apex causes; with the drift gone the CoM filter reads about
 # the commanded backward speed while the robot barely moves (README known limits).
+# Largest 0.1 s torso push survived, min over seeds 0-1 x push times 6.0 / 6.13 s [N s], shipped -> v3
+# (bench/walk_push.py --seeds 0 1 --modes 0 0.2 --push-times 6.0 6.13 --iters 3): in place left 1.50 ->
+# 2.00, right 1.75 -> 2.25, front 1.00 -> 1.50, behind 2.50 -> 2.25; at 0.2 m/s left 1.50 -> 2.00,
+# right 1.00 -> 1.75, front 1.25 -> 1.25, behind 1.50 -> 2.00.
 # Tuned walking parameters: a partial config/walk.yaml (same sections and keys), applied
 # on top of it (WalkConfig.load(overrides) / ROS parameter config_overlay).
 # Produced by: bench/tune.py --evaluations 80 --population 8 --sigma 0.2 --seeds 0 1 --phases 0.25 0.75 --push 1.2 --vx 0.2 --commands 0,0,0 0.1,0,0 ' -0.1,0,0' 0,0.1,0 0,0,0.4 0.25,0,0 --duration 10 --space config/tuned/space_v3.yaml --jobs 2 --csv bench/results/tune_v3_trials.csv --out /tmp/diag/walk_v3.yaml
