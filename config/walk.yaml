@@ -112,6 +112,8 @@ com_filter:
   gravity_mps2: 9.81
   model: lipm                   # prior mean: lipm (thesis: model prediction) | cv
   covariance: lipm              # covariance propagation: lipm (consistent) | cv (thesis A matrix)
+  q_offset_m2: 0.0              # origin-offset state b (x'' = k^2 (x - r - b)) per 10 ms; 0 = off
+  init_offset_var_m2: 1.0e-4
 tilt_filter:
   q_angle_rad2ps: 1.0e-4
   q_bias_rad2ps3: 1.0e-6

@@ -18,6 +18,17 @@ transition (``covariance='lipm'``, default) or with the thesis' ``A = [[1, dt], 
 (``covariance='cv'``). ``Q = diag(q_pos, q_vel) * dt / 0.01`` (values per 10 ms cycle).
 A caller may instead pass an external model prior (``prior=(x_e, x'_e)``) as in eq. 8.10.
 
+Beyond the thesis, optional third state ``b`` [m] (``q_offset_m2 > 0``): the offset of the
+pendulum's effective origin from the planned one, ``x'' = k^2 (x - r - b)``, a random walk
+with variance ``q_offset_m2`` per 10 ms. Why: the real robot's ZMP is not where the plan puts
+the origin (swing-leg and torso angular momentum, feet that roll), so the pure LIPM prior
+pulls a constant acceleration error into the velocity. Measured in the in-process loop walking
+-0.1 m/s backward: the projected CoM moved -0.010 m per 0.25 s phase (truth -0.010) while the
+2-state filter's velocity read -0.11 m/s; the planner and the speed PI then saw the command as
+met. With ``b`` estimated, a constant origin error leaves no steady velocity bias. ``b`` is
+kept across support switches (x as is, y mirrored: the lateral error points to the same side
+of the body, i.e. the opposite sign in the new support foot's frame).
+
 Thesis gap found here: the thesis predicts the mean with the (unstable, rate k) pendulum but the
 covariance with the constant-velocity ``A``; P then under-states the growth of the estimation
 error, the gain is too small, and the error mode ``e^{k t}`` is not stabilised for small Q. In
@@ -60,10 +71,13 @@ class ComFilterParams:
     gravity_mps2: float
     model: str  # 'lipm' | 'cv'
     covariance: str  # 'lipm' (consistent) | 'cv' (thesis A)
+    q_offset_m2: float  # origin-offset state b: random walk per 10 ms [m^2]; 0 = off
+    init_offset_var_m2: float  # initial variance of b [m^2] (used when q_offset_m2 > 0)
 
     def __post_init__(self) -> None:
         nums = (self.q_pos_m2, self.q_vel_m2ps2, self.r_pos_m2, self.init_pos_var_m2,
-                self.init_vel_var_m2ps2, self.com_height_m, self.gravity_mps2)
+                self.init_vel_var_m2ps2, self.com_height_m, self.gravity_mps2,
+                self.q_offset_m2, self.init_offset_var_m2)
         if not all(math.isfinite(v) for v in nums) or min(nums) < 0 or self.r_pos_m2 <= 0:
             raise ComFilterError('noise values must be finite, >= 0 (R > 0)')
         if self.com_height_m <= 0 or self.gravity_mps2 <= 0:
@@ -75,6 +89,11 @@ class ComFilterParams:
     def k(self) -> float:
         return math.sqrt(self.gravity_mps2 / self.com_height_m)
 
+    @property
+    def estimates_offset(self) -> bool:
+        """True when the origin-offset state ``b`` is on (``q_offset_m2 > 0``)."""
+        return self.q_offset_m2 > 0.0
+
 
 
 def lipm_transition(k: float, dt: float) -> NDArray[np.float64]:
@@ -84,14 +103,20 @@ def lipm_transition(k: float, dt: float) -> NDArray[np.float64]:
 
 
 class ComKalman1D:
-    """Position/velocity Kalman filter of one axis (eq. 8.10-8.15)."""
-
-    C = np.array([[1.0, 0.0]])
+    """Position/velocity Kalman filter of one axis (eq. 8.10-8.15), with the optional
+    origin-offset state ``b`` (module docstring): ``mu = [x, x']`` or ``[x, x', b]``."""
 
     def __init__(self, params: ComFilterParams, x: float = 0.0, v: float = 0.0) -> None:
         self.params = params
-        self.mu = np.array([x, v], dtype=float)
-        self.P = np.diag([params.init_pos_var_m2, params.init_vel_var_m2ps2])
+        if params.estimates_offset:
+            self.mu = np.array([x, v, 0.0], dtype=float)
+            self.P = np.diag([params.init_pos_var_m2, params.init_vel_var_m2ps2,
+                              params.init_offset_var_m2])
+        else:
+            self.mu = np.array([x, v], dtype=float)
+            self.P = np.diag([params.init_pos_var_m2, params.init_vel_var_m2ps2])
+        self.C = np.zeros((1, self.mu.size))
+        self.C[0, 0] = 1.0
         self.last_innovation = 0.0
 
     def reset(self, x: float, v: float = 0.0) -> None:
@@ -104,21 +129,34 @@ class ComKalman1D:
 
     def predict(self, dt: float, origin: float = 0.0,
                 prior: tuple[float, float] | None = None) -> None:
-        """Prior mean (LIPM flow about ``origin``, CV, or an external model prior) and P'."""
+        """Prior mean (LIPM flow about ``origin + b``, CV, or an external model prior) and P'.
+
+        With the offset state, the LIPM transition of ``[x, x', b]`` is
+        ``[[c, s/k, 1-c], [k s, c, -k s], [0, 0, 1]]`` (``c = cosh k dt``, ``s = sinh k dt``);
+        ``b`` is held under the CV and external priors (no pendulum there)."""
         if not (math.isfinite(dt) and dt > 0):
             return
         p = self.params
         lip = lipm_transition(p.k, dt)
+        n = self.mu.size
+        b = float(self.mu[2]) if n == 3 else 0.0
+        pendulum = prior is None and p.model == 'lipm' and math.isfinite(origin)
         if prior is not None and all(math.isfinite(v) for v in prior):
-            self.mu = np.array(prior, dtype=float)
-        elif p.model == 'lipm' and math.isfinite(origin):
-            rel = lip @ np.array([self.mu[0] - origin, self.mu[1]])
-            self.mu = np.array([rel[0] + origin, rel[1]])
+            self.mu[:2] = prior
+        elif pendulum:
+            rel = lip @ np.array([self.mu[0] - origin - b, self.mu[1]])
+            self.mu[:2] = (rel[0] + origin + b, rel[1])
         else:
-            self.mu = np.array([self.mu[0] + dt * self.mu[1], self.mu[1]])
-        a = lip if p.covariance == 'lipm' else np.array([[1.0, dt], [0.0, 1.0]])
-        q = np.diag([p.q_pos_m2, p.q_vel_m2ps2]) * (dt / Q_REFERENCE_DT_S)
-        self.P = a @ self.P @ a.T + q
+            self.mu[:2] = (self.mu[0] + dt * self.mu[1], self.mu[1])
+        a = np.eye(n)
+        a[:2, :2] = lip if p.covariance == 'lipm' else np.array([[1.0, dt], [0.0, 1.0]])
+        if n == 3 and pendulum:
+            a[0, 2], a[1, 2] = 1.0 - lip[0, 0], -lip[1, 0]
+        q = np.zeros((n, n))
+        q[0, 0], q[1, 1] = p.q_pos_m2, p.q_vel_m2ps2
+        if n == 3:
+            q[2, 2] = p.q_offset_m2
+        self.P = a @ self.P @ a.T + q * (dt / Q_REFERENCE_DT_S)
 
     def update(self, measured: float) -> bool:
         """Measurement update with a projected CoM position [m]; False if not finite."""
@@ -140,6 +178,11 @@ class ComKalman1D:
     @property
     def v(self) -> float:
         return float(self.mu[1])
+
+    @property
+    def offset(self) -> float:
+        """Estimated origin offset ``b`` [m] (0 when the state is off)."""
+        return float(self.mu[2]) if self.mu.size == 3 else 0.0
 
 
 class ComFilter:
@@ -184,8 +227,10 @@ class ComFilter:
         new support sole in the old frame). Means are rotated exactly; the per-axis
         covariances are kept (they are equal per axis for equal Q/R, so rotation-invariant)."""
         new = to_next_frame(step, self.state)
-        self.fx.mu[:] = (new.x, new.vx)
-        self.fy.mu[:] = (new.y, new.vy)
+        self.fx.mu[:2] = (new.x, new.vx)
+        self.fy.mu[:2] = (new.y, new.vy)
+        if self.fy.mu.size == 3:
+            self.fy.mu[2] = -self.fy.mu[2]   # lateral offset mirrors with the support side
 
     @property
     def state(self) -> ComState:
