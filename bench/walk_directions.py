@@ -31,12 +31,19 @@ from walk_sweep import RESULTS, code_info, nest, run_walk  # noqa: E402
 
 
 def lifted(flat: dict, vx: float, vy: float, wz: float) -> dict:
-    """Overrides with every speed limit at least the case's command (unless set)."""
+    """Overrides with the speed limits lifted so the case's command passes the envelope
+    unchanged (unless the overrides set them).
+
+    The envelope sums the axis ratios (nao_walk.gait.command_envelope), so a command with n
+    non-zero axes needs each limit n times its component: lifting each limit only to its
+    component gave r = n and scaled a combined case down by 1/n (vx 0.2 + wz 0.4 walked as
+    0.1 + 0.2 before 2026-12-25)."""
     out = dict(flat)
-    out.setdefault('gait.max_forward_speed_mps', max(vx, 0.0) + 1e-6)
-    out.setdefault('gait.max_backward_speed_mps', max(-vx, 0.0) + 1e-6)
-    out.setdefault('gait.max_side_speed_mps', abs(vy) + 1e-6)
-    out.setdefault('gait.max_yaw_rate_radps', abs(wz) + 1e-6)
+    n = max(1, sum(1 for v in (vx, vy, wz) if v != 0.0))
+    out.setdefault('gait.max_forward_speed_mps', n * max(vx, 0.0) + 1e-6)
+    out.setdefault('gait.max_backward_speed_mps', n * max(-vx, 0.0) + 1e-6)
+    out.setdefault('gait.max_side_speed_mps', n * abs(vy) + 1e-6)
+    out.setdefault('gait.max_yaw_rate_radps', n * abs(wz) + 1e-6)
     return out
 
 
