@@ -10,7 +10,7 @@ from nao_walk.estimation.com_filter import (ComFilter, ComFilterError, ComFilter
                                  lipm_transition)
 from nao_walk.lipm.phase import ComState, Step
 
-P = ComFilterParams()
+P = ComFilterParams(q_offset_m2=0.0)     # the thesis' 2-state filter
 K = P.k
 
 
@@ -34,7 +34,7 @@ def test_lipm_prediction_is_exact_flow():
     f.predict(0.05, origin=0.01)
     rel = lipm_transition(K, 0.05) @ np.array([0.01, 0.1])
     assert (f.x, f.v) == pytest.approx((rel[0] + 0.01, rel[1]))
-    cv = ComKalman1D(ComFilterParams(model='cv'), 0.02, 0.1)
+    cv = ComKalman1D(ComFilterParams(model='cv', q_offset_m2=0.0), 0.02, 0.1)
     cv.predict(0.05)
     assert (cv.x, cv.v) == pytest.approx((0.025, 0.1))
     ext = ComKalman1D(P)
@@ -46,7 +46,7 @@ def test_lipm_prediction_is_exact_flow():
     lp.predict(0.01)
     a = lipm_transition(K, 0.01)
     assert lp.P == pytest.approx(a @ p0 @ a.T + np.diag([P.q_pos_m2, P.q_vel_m2ps2]))
-    dsf = ComFilter()
+    dsf = ComFilter(P)
     dsf.reset(ComState(0.0, 0.0, 0.1, 0.0))
     dsf.step((0.001, 0.0), 0.01, None)          # double support: constant velocity prior
     assert dsf.state.x == pytest.approx(0.001, abs=2e-4)
@@ -57,7 +57,7 @@ def test_converges_on_noisy_lipm_and_beats_raw(model):
     rng = np.random.default_rng(4)
     dt, sigma = 0.01, 0.005
     params = ComFilterParams(model=model, covariance='lipm' if model == 'lipm' else 'cv',
-                             q_pos_m2=1e-6, q_vel_m2ps2=4e-4)
+                             q_pos_m2=1e-6, q_vel_m2ps2=4e-4, q_offset_m2=0.0)
     filt = ComFilter(params)
     # y pendulum of the ideal gait in the support-foot frame: y = -side * 0.035 cosh(k tau),
     # the frame moves to the other foot (0.1 m away) at every switch
@@ -88,6 +88,61 @@ def test_converges_on_noisy_lipm_and_beats_raw(model):
     vel_err = (est[1:, 1] - vy[101:])[jump]
     fd_err = (fd - vy[101:])[jump]
     assert np.sqrt(np.mean(vel_err ** 2)) < 0.15 * np.sqrt(np.mean(fd_err ** 2))
+
+
+def _sagittal_walk_velocity_error(params: ComFilterParams, origin_error_m: float) -> tuple[float, float]:
+    """Periodic sagittal LIPM walk, 0.25 s phases, whose true origin lies ``origin_error_m``
+    ahead of the one the filter is told; 0.5 mm measurement noise. Returns the filter's mean
+    velocity error over the last 4 s [m/s] and its final offset estimate [m]."""
+    rng = np.random.default_rng(7)
+    dt, phase, amp = 0.01, 0.25, 0.02          # x - r_true = amp sinh(k tau), tau in [-T/2, T/2]
+    n_phase = round(phase / dt)
+    step = 2 * amp * math.sinh(K * phase / 2)  # 0.084 m per phase: 0.34 m/s
+    filt = ComFilter(params)
+    filt.reset(ComState(-step / 2, 0.0, amp * K, 0.0))
+    err = []
+    for i in range(round(8.0 / dt)):
+        k_in = i % n_phase
+        if i and k_in == 0:
+            filt.reframe(Step(step, 0.0, 0.0))
+        tau = (k_in + 1) * dt - phase / 2
+        x_true = origin_error_m + amp * math.sinh(K * tau)
+        v_true = amp * K * math.cosh(K * tau)
+        s = filt.step((x_true + rng.normal(0, 5e-4), 0.0), dt, (0.0, 0.0))
+        if i * dt >= 4.0:
+            err.append(s.vx - v_true)
+    return float(np.mean(err)), filt.fx.offset
+
+
+def test_offset_state_removes_the_velocity_bias_of_a_misplaced_origin():
+    """The real ZMP 15 mm ahead of the planned origin: the 2-state LIPM prior pulls the wrong
+    acceleration into the velocity; the origin-offset state ``b`` learns the 15 mm and the
+    bias goes."""
+    plain = ComFilterParams(q_offset_m2=0.0)
+    with_b = ComFilterParams(q_offset_m2=1e-7)
+    bias_plain, _ = _sagittal_walk_velocity_error(plain, 0.015)
+    bias_b, offset = _sagittal_walk_velocity_error(with_b, 0.015)
+    assert abs(bias_plain) > 0.02
+    assert abs(bias_b) < 0.2 * abs(bias_plain)
+    assert offset == pytest.approx(0.015, abs=0.004)
+    # a correct origin: no bias either way, b stays near 0
+    bias_ok, offset_ok = _sagittal_walk_velocity_error(with_b, 0.0)
+    assert abs(bias_ok) < 0.01 and abs(offset_ok) < 0.003
+    # the 3-state transition: b shifts the pendulum origin (x'' = k^2 (x - r - b))
+    f = ComKalman1D(with_b, 0.02, 0.1)
+    f.mu[2] = 0.005
+    f.predict(0.05, origin=0.01)
+    rel = lipm_transition(K, 0.05) @ np.array([0.005, 0.1])
+    assert (f.x, f.v, f.offset) == pytest.approx((rel[0] + 0.015, rel[1], 0.005))
+    assert ComKalman1D(plain).offset == 0.0 and ComKalman1D(plain).mu.size == 2
+
+
+def test_lateral_offset_mirrors_at_a_support_switch():
+    f = ComFilter(ComFilterParams(q_offset_m2=1e-7))
+    f.reset(ComState(0.0, 0.0, 0.0, 0.0))
+    f.fx.mu[2], f.fy.mu[2] = 0.004, 0.006
+    f.reframe(Step(0.05, -0.1, 0.0))
+    assert f.fx.offset == 0.004 and f.fy.offset == -0.006
 
 
 def test_bad_inputs_and_reframe():

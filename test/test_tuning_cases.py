@@ -64,13 +64,19 @@ def test_bad_cases_raise(case):
 
 
 def test_speed_limits_are_lifted_to_the_case_command_only_where_below_it():
+    from nao_walk.gait.command_envelope import EnvelopeLimits, limit_command
     shipped = WalkConfig.load({'gait': {'max_forward_speed_mps': 0.2, 'max_backward_speed_mps': 0.05,
                                         'max_side_speed_mps': 0.15, 'max_yaw_rate_radps': 0.6}})
     fast = lift_speed_limits(shipped, Case(vx_mps=0.4, vy_mps=-0.2, wz_radps=0.9))
-    assert fast.gait.max_forward_speed_mps == 0.4
-    assert fast.gait.max_side_speed_mps == 0.2
-    assert fast.gait.max_yaw_rate_radps == 0.9
+    # three axes: each limit 3 x its component, so the summed envelope passes the command
+    assert fast.gait.max_forward_speed_mps == pytest.approx(1.2)
+    assert fast.gait.max_side_speed_mps == pytest.approx(0.6)
+    assert fast.gait.max_yaw_rate_radps == pytest.approx(2.7)
     assert fast.gait.max_backward_speed_mps == 0.05
+    g = fast.gait
+    lim = EnvelopeLimits(g.max_forward_speed_mps, g.max_backward_speed_mps, g.max_side_speed_mps,
+                         g.max_yaw_rate_radps)
+    assert limit_command(0.4, -0.2, 0.9, lim)[0] == pytest.approx((0.4, -0.2, 0.9))
     back = lift_speed_limits(shipped, Case(vx_mps=-0.15))
     assert back.gait.max_backward_speed_mps == 0.15 and back.gait.max_forward_speed_mps == 0.2
     assert lift_speed_limits(shipped, Case(vx_mps=0.1)) is shipped

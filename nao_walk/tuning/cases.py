@@ -110,13 +110,17 @@ def _ramp_s(config: WalkConfig, case: Case) -> float:
 
 
 def lift_speed_limits(config: WalkConfig, case: Case) -> WalkConfig:
-    """``config`` with the engine's speed limits raised to the case's command where they are
-    below it (a case asks how a speed walks; the clamp would test a slower one)."""
+    """``config`` with the engine's speed limits raised where they are below ``n`` times the
+    case's command component, ``n`` = its number of non-zero axes (a case asks how a speed
+    walks; the clamp would test a slower one). The envelope sums the axis ratios
+    (nao_walk.gait.command_envelope), so ``n x`` each component lets a combined command pass
+    unchanged."""
     g = config.gait
-    lifted = replace(g, max_forward_speed_mps=max(g.max_forward_speed_mps, case.vx_mps),
-                     max_backward_speed_mps=max(g.max_backward_speed_mps, -case.vx_mps),
-                     max_side_speed_mps=max(g.max_side_speed_mps, abs(case.vy_mps)),
-                     max_yaw_rate_radps=max(g.max_yaw_rate_radps, abs(case.wz_radps)))
+    n = max(1, sum(1 for v in (case.vx_mps, case.vy_mps, case.wz_radps) if v != 0.0))
+    lifted = replace(g, max_forward_speed_mps=max(g.max_forward_speed_mps, n * case.vx_mps),
+                     max_backward_speed_mps=max(g.max_backward_speed_mps, -n * case.vx_mps),
+                     max_side_speed_mps=max(g.max_side_speed_mps, n * abs(case.vy_mps)),
+                     max_yaw_rate_radps=max(g.max_yaw_rate_radps, n * abs(case.wz_radps)))
     return config if lifted == g else replace(config, gait=lifted)
 
 
