@@ -11,13 +11,13 @@ lipm:
   foot_separation_m: 0.10       # nominal lateral sole distance (2 * HipOffsetY)
   # pendulum origin (= ZMP) region inside the foot; sole outline (nao_facts foot.sole_outline_left_foot)
   # x_range [-0.05072, 0.09942]: heel margin 0.0257, toe margin 0.0544 (toe FSR row at 0.070)
-  origin_x_min_m: -0.010        # -0.025: 0.187 m/s at a 0.2 m/s command; -0.010: 0.208 (5 seeds, bench/walk_sweep.py)
-  origin_x_max_m: 0.045
+  origin_x_min_m: -0.008  # tuned (bench/tune.py v3 run, trial 80); -0.010 before
+  origin_x_max_m: 0.040  # tuned (v3 run); 0.045 before
   origin_y_inward_m: 0.0        # origin offset towards the other foot (inner edge at 0.03877)
   origin_y_outward_max_m: 0.025 # lateral ankle strategy on overswing (outer edge at 0.05002); 0 = thesis
   step_x_min_m: -0.08             # backward step limit (push recovery)
   step_x_max_m: 0.12              # 0.12 m per 0.29 s phase = 0.41 m/s max
-  step_y_extra_max_m: 0.06      # lateral step beyond foot_separation_m (side steps, outward push)
+  step_y_extra_max_m: 0.085  # lateral step beyond foot_separation_m; 0.06 capped +-0.1 m/s sideways at 0.080, 0.085: 0.112
   step_theta_max_rad: 0.5        # 0.35 capped turning in place at 0.48 rad/s; 0.5: 0.60 at a 0.8 command (30 s, seeds 0-2)
   min_half_phase_s: 0.04        # shortest t_e when a step is widened to keep eq. 8.7 solvable
   origin_freeze_s: 0.015        # keep r_x this close to t_e (eq. 5.15 becomes singular)
@@ -31,8 +31,8 @@ lipm_model:
   # phase duration as a parameter (> 0): |x_0,y| = D / (2 cosh(k T / 2)) for the nominal phase
   # T = max(phase_duration_s - phase_shorten_s_per_mps |v_x|, phase_duration_min_s);
   # 0 = the lateral_y0 rule above (0.048 m gives a 0.09 s phase), bounded by the minimum too
-  phase_duration_s: 0.0
-  phase_shorten_s_per_mps: 0.0
+  phase_duration_s: 0.263  # tuned (v3 run); 0 before (the lateral_y0 rule)
+  phase_shorten_s_per_mps: 0.126  # tuned (v3 run): 0.232 s at 0.25 m/s
   phase_duration_min_s: 0.2
   final_step_max_m: 0.02        # stopping: plan the last phase once the planned |s_x| is below this
   final_timeout_phases: 2.0     # last phase longer than this x nominal phase: stand anyway
@@ -51,7 +51,7 @@ lipm_model:
   min_phase_fraction: 0.5       # no load switch before this fraction of the planned phase
   max_overtime_s: 0.1           # past t_e without load transfer this long: switch anyway
 gait:
-  max_forward_speed_mps: 0.20   # largest speed that walked 30 s on 3 of 3 noise seeds (bench/walk_speed.py; 0.25 falls)
+  max_forward_speed_mps: 0.25  # walked 30 s on seeds 0-2 at 0.217-0.242 m/s true; 0.30 falls (bench/walk_directions.py)
   # -0.15 walked 30 s on seeds 0/1/2 at -0.115/-0.123/-0.122 m/s true (bench/walk_directions.py);
   # part of it is the in-place drift (with the 0.02 + 0.15/m apex it reaches only -0.066)
   max_backward_speed_mps: 0.15
@@ -66,7 +66,7 @@ gait:
   stop_speed_eps_mps: 0.02
   max_swing_speed_mps: 1.5      # rate limit of the swing-sole target in x/y
   arm_swing_rad_per_m: 2.0      # ShoulderPitch offset per metre of foot x difference
-  torso_pitch_offset_rad: 0.0   # constant torso pitch added to the PI output
+  torso_pitch_offset_rad: 0.022  # constant torso pitch added to the PI output (tuned, v3 run)
   com_lean_s: 0.0               # CoM target ahead of the model by this x forward command [s]
   fallen_stiffness: 0.1
   auto_start: true              # a non-zero command starts walking from stand
@@ -77,8 +77,8 @@ swing:
   # 0.03 constant: in place drifts -0.021 m/s backwards (seed 0). 0.02 + 0.15/m: in place
   # -0.007/-0.008/-0.007 m/s, 0.2 m/s 0.201/0.215/0.207 (30 s, seeds 0-2), but a frontal
   # 1.5 N s push in place falls (5.65 s, seed 0) and -0.15 m/s reaches only -0.066: kept constant
-  step_height_m: 0.03
-  step_height_per_travel_m_per_m: 0.0
+  step_height_m: 0.019
+  step_height_per_travel_m_per_m: 0.090
   # dead time d (lipm.dead_time_s + lead_s) in the swing: shift = the trajectory at elapsed + d
   # (at each switch the command jumps d/T into the swing: the knee ~0.4 rad in one 10 ms cycle,
   # commanded up to 47 rad/s against a 6.4 rad/s motor); compress = runs in T - d from the switch,
@@ -88,7 +88,7 @@ swing:
   # the 0.2 m/s push from behind min 0.25 N s (1.5; bench/walk_push.py, 2 seeds x 2 push times):
   # kept at shift
   timing: shift
-  reach_fraction: 0.9           # x/y/yaw target reached at 90 % of the phase, then held (0.8: 1 of 3 noise seeds survived 0.2 m/s, bench/walk_sweep.py)
+  reach_fraction: 0.99  # x/y/yaw target reached at 99 % of the phase (tuned, v3 run; 0.8: 1 of 3 noise seeds survived 0.2 m/s)
   overtime_descent_mps: 0.1     # switch_on_load: waiting for load past t_e, the sole goes on down ...
   overtime_depth_m: 0.01        # ... at most this far below the floor
   contact_hold_progress: 0.5    # FSR contact of the swing foot after this progress: x/y/yaw held
@@ -98,8 +98,8 @@ swing:
   # it fell within 2-4 s at 0.2 and 0.3 m/s (10 s runs, seed 0): kept at 0
   lead_s: 0.0                   # swing trajectory ends this much before the switch (servo lag) [s]
 speed:
-  kp_rad_per_mps: 0.15
-  ki_rad_per_m: 0.6
+  kp_rad_per_mps: 0.277  # tuned (v3 run); 0.15 before
+  ki_rad_per_m: 0.303  # tuned (v3 run); 0.6 before
   max_pitch_rad: 0.12
   min_command_mps: 0.03         # in place the PI decays: drift +0.050 -> -0.021 m/s (3 seeds, 30 s)
 com_filter:
@@ -112,8 +112,9 @@ com_filter:
   gravity_mps2: 9.81
   model: lipm                   # prior mean: lipm (thesis: model prediction) | cv
   covariance: lipm              # covariance propagation: lipm (consistent) | cv (thesis A matrix)
-  q_offset_m2: 0.0              # origin-offset state b (x'' = k^2 (x - r - b)) per 10 ms; 0 = off
+  q_offset_m2: 1.0e-7  # origin-offset state b (x'' = k^2 (x - r - b)) per 10 ms; 0 = off (thesis 2-state filter)
   init_offset_var_m2: 1.0e-4
+  lateral_offset: mirror_mean   # b_y at a switch: mirror_mean | mirror (consistent: learns the inward ZMP, falls) | reset
 tilt_filter:
   q_angle_rad2ps: 1.0e-4
   q_bias_rad2ps3: 1.0e-6

@@ -15,7 +15,7 @@ K = P.k
 
 
 def test_single_step_hand_values():
-    P = ComFilterParams(covariance='cv', q_pos_m2=1e-6, q_vel_m2ps2=4e-4)
+    P = ComFilterParams(covariance='cv', q_pos_m2=1e-6, q_vel_m2ps2=4e-4, q_offset_m2=0.0)
     f = ComKalman1D(P, 0.0, 0.0)
     dt = 0.01
     f.predict(dt, origin=0.0)                 # at rest over the origin: mean stays 0
@@ -137,12 +137,19 @@ def test_offset_state_removes_the_velocity_bias_of_a_misplaced_origin():
     assert ComKalman1D(plain).offset == 0.0 and ComKalman1D(plain).mu.size == 2
 
 
-def test_lateral_offset_mirrors_at_a_support_switch():
-    f = ComFilter(ComFilterParams(q_offset_m2=1e-7))
+@pytest.mark.parametrize('mode', ['mirror_mean', 'mirror', 'reset'])
+def test_lateral_offset_at_a_support_switch(mode):
+    f = ComFilter(ComFilterParams(q_offset_m2=1e-7, lateral_offset=mode))
     f.reset(ComState(0.0, 0.0, 0.0, 0.0))
     f.fx.mu[2], f.fy.mu[2] = 0.004, 0.006
+    f.fy.P[0, 2] = f.fy.P[2, 0] = 1e-6
     f.reframe(Step(0.05, -0.1, 0.0))
-    assert f.fx.offset == 0.004 and f.fy.offset == -0.006
+    assert f.fx.offset == 0.004                       # sagittal: kept as is
+    assert f.fy.offset == {'mirror_mean': -0.006, 'mirror': -0.006, 'reset': 0.0}[mode]
+    # only the consistent mirror flips b's covariance with y
+    assert f.fy.P[0, 2] == f.fy.P[2, 0] == (-1e-6 if mode == 'mirror' else 1e-6)
+    with pytest.raises(ComFilterError):
+        ComFilterParams(lateral_offset='flip')
 
 
 def test_bad_inputs_and_reframe():

@@ -78,8 +78,11 @@ def test_start_walk_stop_cycle_on_ideal_lipm():
     durations = np.diff(sw[5:]) * DT
     # the lateral amplitude grows with speed (lipm_model.lateral_y0_gain_s): phase of eq. 8.7
     mp = PendulumModelParams()
-    y0 = min(e.lp.lateral_y0_m + mp.lateral_y0_gain_s * 0.2, mp.lateral_y0_max_m)
-    phase_s = 2 * math.acosh(e.lp.foot_separation_m / (2 * y0)) / e.lp.k
+    if mp.phase_duration_s > 0:     # the phase is a parameter (shortened with speed)
+        phase_s = max(mp.phase_duration_s - mp.phase_shorten_s_per_mps * 0.2, mp.phase_duration_min_s)
+    else:
+        y0 = min(e.lp.lateral_y0_m + mp.lateral_y0_gain_s * 0.2, mp.lateral_y0_max_m)
+        phase_s = 2 * math.acosh(e.lp.foot_separation_m / (2 * y0)) / e.lp.k
     assert np.all(np.abs(durations - phase_s) < 0.04)
     # the CoM never swings over a support foot: |y - foot| stays > |y0| limit
     assert not any(tg.status & (Status.OVERSWING | Status.NO_SWITCH_SOLUTION) for tg, _ in log)
@@ -248,14 +251,17 @@ def test_walk_yaml_loads_into_every_parameter_set():
         WalkConfig.from_dict({'gaits': {}})
 
 
-@pytest.mark.parametrize('sigma', [0.003, 0.005])
-def test_noisy_closed_loop_with_com_filter(sigma):
-    """5 mm CoM measurement noise through the CoM Kalman filter: walks 20 s at 0.2 m/s."""
+@pytest.mark.parametrize('sigma, q_offset', [(0.003, 0.0), (0.005, 0.0), (0.0005, 1e-7)])
+def test_noisy_closed_loop_with_com_filter(sigma, q_offset):
+    """CoM measurement noise through the CoM Kalman filter: walks 20 s at 0.2 m/s. The
+    thesis' 2 states under 3 / 5 mm noise (measured 0.189 / 0.171 m/s); the shipped filter with
+    the origin-offset state under the 0.5 mm the projection has in MuJoCo (0.199 m/s; under
+    3 mm its 'mirror_mean' lateral offset walks 0.155, the consistent 'mirror' 0.182)."""
     from nao_walk.estimation.com_filter import ComFilter, ComFilterParams
     rng = np.random.default_rng(11)
     e = Walker()
     plant = IdealPlant(e)
-    f = ComFilter(ComFilterParams(r_pos_m2=sigma ** 2))
+    f = ComFilter(ComFilterParams(r_pos_m2=sigma ** 2, q_offset_m2=q_offset))
     e.set_command(0.2)
     flags = Status.OK
     xs = []

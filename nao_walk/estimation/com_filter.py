@@ -26,8 +26,8 @@ pulls a constant acceleration error into the velocity. Measured in the in-proces
 -0.1 m/s backward: the projected CoM moved -0.010 m per 0.25 s phase (truth -0.010) while the
 2-state filter's velocity read -0.11 m/s; the planner and the speed PI then saw the command as
 met. With ``b`` estimated, a constant origin error leaves no steady velocity bias. ``b`` is
-kept across support switches (x as is, y mirrored: the lateral error points to the same side
-of the body, i.e. the opposite sign in the new support foot's frame).
+kept across support switches: x as is, y as ``lateral_offset`` says
+(:meth:`ComFilter._carry_lateral_offset`).
 
 Thesis gap found here: the thesis predicts the mean with the (unstable, rate k) pendulum but the
 covariance with the constant-velocity ``A``; P then under-states the growth of the estimation
@@ -73,6 +73,7 @@ class ComFilterParams:
     covariance: str  # 'lipm' (consistent) | 'cv' (thesis A)
     q_offset_m2: float  # origin-offset state b: random walk per 10 ms [m^2]; 0 = off
     init_offset_var_m2: float  # initial variance of b [m^2] (used when q_offset_m2 > 0)
+    lateral_offset: str  # b_y at a support switch: 'mirror_mean' | 'mirror' | 'reset'
 
     def __post_init__(self) -> None:
         nums = (self.q_pos_m2, self.q_vel_m2ps2, self.r_pos_m2, self.init_pos_var_m2,
@@ -84,6 +85,8 @@ class ComFilterParams:
             raise ComFilterError('com_height_m and gravity_mps2 must be > 0')
         if self.model not in ('lipm', 'cv') or self.covariance not in ('lipm', 'cv'):
             raise ComFilterError("model / covariance must be 'lipm' or 'cv'")
+        if self.lateral_offset not in ('mirror_mean', 'mirror', 'reset'):
+            raise ComFilterError("lateral_offset must be 'mirror_mean', 'mirror' or 'reset'")
 
     @property
     def k(self) -> float:
@@ -230,7 +233,31 @@ class ComFilter:
         self.fx.mu[:2] = (new.x, new.vx)
         self.fy.mu[:2] = (new.y, new.vy)
         if self.fy.mu.size == 3:
-            self.fy.mu[2] = -self.fy.mu[2]   # lateral offset mirrors with the support side
+            self._carry_lateral_offset()
+
+    def _carry_lateral_offset(self) -> None:
+        """The lateral offset at a support switch (``ComFilterParams.lateral_offset``).
+
+        The inward/outward error of the origin points to the same side of the body on either
+        foot, so in the new support frame ``b_y`` changes sign. 'mirror' flips the mean and its
+        covariances with y and y' (the consistent transform); 'mirror_mean' flips the mean only;
+        'reset' starts each phase at ``b_y = 0``. Why the default is 'mirror_mean' (in-process
+        loop, 2026-12-25): with 'mirror' ``b_y`` learns that the real lateral ZMP lies about
+        2.5 cm inward of the planned origin (1e-7 per 10 ms: within 5 s; 1e-10: 1.2 cm after
+        57 s and still growing), but the lateral planner (eq. 8.7 timing) does not use ``b``,
+        and the walk fell on every case at 1e-7 (0.2 m/s at 12-18 s, sideways at 5-7 s).
+        'mirror_mean' keeps ``b_y`` within about +-4 mm over 60 s: an approximation that
+        measured best (30 s, seeds 0-2: in place <= 0.006 m/s, 0.25 m/s on 3 of 3 seeds, where
+        2-state lateral filtering drifted 0.015 m/s and fell at 0.25 on 3 of 3)."""
+        f = self.fy
+        mode = self.params.lateral_offset
+        if mode == 'reset':
+            f.mu[2] = 0.0
+            return
+        flip = np.diag([1.0, 1.0, -1.0])
+        f.mu = flip @ f.mu
+        if mode == 'mirror':
+            f.P = flip @ f.P @ flip
 
     @property
     def state(self) -> ComState:
