@@ -3,6 +3,12 @@
 # the floor below the support ankle, x forward along the foot, y left, z up).
 # Loaded by nao_walk.gait.engine.WalkConfig.from_dict(nao_walk.description.resources.load_config('walk')); nodes
 # expose each key as a ROS parameter '<section>.<key>'.
+# Provenance of the walking set (2026-12-25): the values marked 'tuned (v3 run)' plus the swing
+# apex are trial 80 of `bench/tune.py --evaluations 80 --population 8 --sigma 0.2 --seeds 0 1
+# --phases 0.25 0.75 --push 1.2 --vx 0.2 --commands 0,0,0 0.1,0,0 ' -0.1,0,0' 0,0.1,0 0,0,0.4
+# 0.25,0,0 --duration 10 --space config/tuned/space_v3.yaml` (config/tuned/walk_v3.yaml, here
+# rounded to 2-3 digits); com_filter.q_offset_m2 / lateral_offset, lipm.step_y_extra_max_m and
+# the speed limits were set by hand after it, each measured with bench/walk_directions.py.
 lipm:
   com_height_m: 0.26            # pendulum height z_c (thesis used 0.265 in 8.3)
   gravity_mps2: 9.81
@@ -17,7 +23,7 @@ lipm:
   origin_y_outward_max_m: 0.025 # lateral ankle strategy on overswing (outer edge at 0.05002); 0 = thesis
   step_x_min_m: -0.08             # backward step limit (push recovery)
   step_x_max_m: 0.12              # 0.12 m per 0.29 s phase = 0.41 m/s max
-  step_y_extra_max_m: 0.085  # lateral step beyond foot_separation_m; 0.06 capped +-0.1 m/s sideways at 0.080, 0.085: 0.112
+  step_y_extra_max_m: 0.085     # lateral step beyond foot_separation_m; 0.06 capped +-0.1 m/s sideways at 0.080, 0.085: 0.108-0.113
   step_theta_max_rad: 0.5        # 0.35 capped turning in place at 0.48 rad/s; 0.5: 0.60 at a 0.8 command (30 s, seeds 0-2)
   min_half_phase_s: 0.04        # shortest t_e when a step is widened to keep eq. 8.7 solvable
   origin_freeze_s: 0.015        # keep r_x this close to t_e (eq. 5.15 becomes singular)
@@ -51,12 +57,13 @@ lipm_model:
   min_phase_fraction: 0.5       # no load switch before this fraction of the planned phase
   max_overtime_s: 0.1           # past t_e without load transfer this long: switch anyway
 gait:
-  max_forward_speed_mps: 0.25  # walked 30 s on seeds 0-2 at 0.217-0.242 m/s true; 0.30 falls (bench/walk_directions.py)
-  # -0.15 walked 30 s on seeds 0/1/2 at -0.115/-0.123/-0.122 m/s true (bench/walk_directions.py);
-  # part of it is the in-place drift (with the 0.02 + 0.15/m apex it reaches only -0.066)
+  # limits: every one walked 30 s on noise seeds 0-2 (bench/walk_directions.py, 2026-12-25):
+  # 0.25 m/s at 0.245-0.247 true (0.30 falls at 4.6-19 s); -0.15 at -0.151..-0.155; 0.15 m/s
+  # sideways at 0.119-0.122 (the 0.085 m side-step limit binds); 0.8 rad/s at 0.89-0.95 of it
+  max_forward_speed_mps: 0.25
   max_backward_speed_mps: 0.15
   max_side_speed_mps: 0.15
-  max_yaw_rate_radps: 0.8        # in place 0.8 -> 0.60 rad/s true; 21 runs on the envelope's yaw boundary walked 30 s (bench/walk_directions.py)
+  max_yaw_rate_radps: 0.8
   accel_x_mps2: 0.4
   accel_y_mps2: 0.3
   accel_yaw_radps2: 1.0
@@ -74,9 +81,9 @@ gait:
   speed_measure: com            # PI input: com (thesis: mean CoM velocity) | stride (step / phase)
 swing:
   # swing apex h = step_height_m + step_height_per_travel_m_per_m * (planar sole travel [m]).
-  # 0.03 constant: in place drifts -0.021 m/s backwards (seed 0). 0.02 + 0.15/m: in place
-  # -0.007/-0.008/-0.007 m/s, 0.2 m/s 0.201/0.215/0.207 (30 s, seeds 0-2), but a frontal
-  # 1.5 N s push in place falls (5.65 s, seed 0) and -0.15 m/s reaches only -0.066: kept constant
+  # 0.03 constant (before 2026-12-25): in place drifted -0.021 m/s backwards, and backward
+  # walking rode on that drift; the tuned low apex removes the drift, and with the CoM filter's
+  # origin-offset state (com_filter.q_offset_m2) backward walking no longer needs it
   step_height_m: 0.019
   step_height_per_travel_m_per_m: 0.090
   # dead time d (lipm.dead_time_s + lead_s) in the swing: shift = the trajectory at elapsed + d

@@ -271,7 +271,9 @@ def test_lateral_push_lengthens_phase_and_recovers():
 
 
 def test_frontal_push_makes_backward_step():
-    pushed, s, _ = simulate(StepCommand(0.0), 12, push=(6, P.nominal_half_phase_s, -0.3, 0.0))
+    # -0.25 m/s: with the shipped origin range [-0.008, 0.040] m the ideal pendulum recovers
+    # up to about -0.28 m/s at this phase (with the earlier [-0.010, 0.045]: -0.3)
+    pushed, s, _ = simulate(StepCommand(0.0), 12, push=(6, P.nominal_half_phase_s, -0.25, 0.0))
     steps = np.array([r['step'].x for r in pushed])
     assert np.allclose(steps[:6], 0.0, atol=1e-9)
     assert steps[6] < -0.03                          # Fig. 8.6: step backwards

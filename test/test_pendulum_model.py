@@ -14,6 +14,9 @@ from nao_walk.lipm.pendulum_model import (GaitCommand, GaitMode, PendulumModel, 
 
 DT = 0.01
 LP = LipmParams()
+# the thesis' phase rule (lateral amplitude sets the phase); the shipped config sets the phase
+# duration as a parameter instead, tested in test_phase_duration_* below
+THESIS = PendulumModelParams(phase_duration_s=0.0, phase_shorten_s_per_mps=0.0)
 K = LP.k
 # CoM right of the left sole, moving towards it (before the lateral reversal: t < 0)
 START_LEFT = ComState(0.0, -0.05, 0.0, 0.1)
@@ -68,7 +71,7 @@ def _run(model, plant, n_cycles, command_at, t0=0.0):
 
 @pytest.mark.parametrize('support', [Side.LEFT, Side.RIGHT])
 def test_idle_is_inactive_and_follows_command_support(support):
-    m = PendulumModel()
+    m = PendulumModel(options=THESIS)
     com = ComState(0.01, -float(support) * 0.05, 0.0, 0.0)
     for n in range(5):
         out = m.update(n * DT, com, support, _cmd(GaitMode.IDLE, 0.2, support))
@@ -85,7 +88,7 @@ def test_idle_is_inactive_and_follows_command_support(support):
 
 
 def test_stop_while_idle_does_not_start_a_phase():
-    m = PendulumModel()
+    m = PendulumModel(options=THESIS)
     for n in range(3):
         out = m.update(n * DT, START_LEFT, Side.LEFT,
                        _cmd(GaitMode.STOP, 0.0, Side.RIGHT, final_allowed=True))
@@ -94,7 +97,7 @@ def test_stop_while_idle_does_not_start_a_phase():
 
 @pytest.mark.parametrize('support', [Side.LEFT, Side.RIGHT])
 def test_walk_in_place_from_idle_begins_phase_on_command_support(support):
-    m = PendulumModel()
+    m = PendulumModel(options=THESIS)
     s = float(support)
     com = ComState(0.0, -s * 0.05, 0.0, s * 0.1)   # moving towards the support sole
     m.update(0.99, com, support, _cmd(GaitMode.IDLE, 0.0, support))
@@ -117,7 +120,7 @@ def test_walk_in_place_from_idle_begins_phase_on_command_support(support):
 
 
 def test_walk_from_a_resting_com_starts_at_the_reversal():
-    m = PendulumModel()
+    m = PendulumModel(options=THESIS)
     com = ComState(0.0, -0.05, 0.0, 0.0)
     out = m.update(0.0, com, Side.LEFT, _cmd())
     assert out.active and out.t_b == 0.0 and out.phase_time == 0.0     # t_b = min(t, 0)
@@ -138,7 +141,7 @@ def _phase_s(vx: float) -> float:
 
 
 def test_walk_without_measurement_starts_on_the_nominal_orbit():
-    m = PendulumModel()
+    m = PendulumModel(options=THESIS)
     out = m.update(0.0, None, None, _cmd(support=Side.RIGHT))
     assert out.active and out.side == Side.RIGHT and not out.closed_loop
     assert out.phase.y0 == pytest.approx(LP.lateral_y0_m, abs=1e-12)
@@ -147,7 +150,7 @@ def test_walk_without_measurement_starts_on_the_nominal_orbit():
 
 
 def test_forward_command_plans_step_of_speed_times_phase():
-    m = PendulumModel()
+    m = PendulumModel(options=THESIS)
     out = m.update(0.0, ComState(0.0, -0.05, 0.1, 0.1), Side.LEFT, _cmd(vx=0.1))
     assert out.active and out.t_b < 0.0 < out.t_e
     # s_x = v T (0.029 m), origin clipped to the foot region from this start: within 10 %
@@ -158,7 +161,7 @@ def test_forward_command_plans_step_of_speed_times_phase():
 # --- ideal plant in the loop ----------------------------------------------------------------
 
 def test_walk_in_place_alternates_with_nominal_phase_durations():
-    m = PendulumModel()
+    m = PendulumModel(options=THESIS)
     plant = IdealPlant(START_LEFT)
     log = _run(m, plant, 600, lambda n, p, o: _cmd(other=p.other))
     outs = [o for o, _, _ in log]
@@ -191,7 +194,7 @@ def test_walk_in_place_alternates_with_nominal_phase_durations():
 
 @pytest.mark.parametrize('vx', [0.0, 0.1])
 def test_prediction_is_the_model_dead_time_ahead_and_the_plant_follows_it(vx):
-    m = PendulumModel()
+    m = PendulumModel(options=THESIS)
     plant = IdealPlant(START_LEFT)
     log = _run(m, plant, 400, lambda n, p, o: _cmd(vx=vx, other=p.other))
     n_checked = 0
@@ -213,7 +216,7 @@ def test_prediction_is_the_model_dead_time_ahead_and_the_plant_follows_it(vx):
 
 
 def test_forward_walk_reaches_commanded_speed():
-    m = PendulumModel()
+    m = PendulumModel(options=THESIS)
     plant = IdealPlant(ComState(0.0, -0.05, 0.1, 0.1))
     log = _run(m, plant, 600, lambda n, p, o: _cmd(vx=0.1, other=p.other))
     x = np.array([w for _, _, w in log])
@@ -223,7 +226,7 @@ def test_forward_walk_reaches_commanded_speed():
 
 
 def test_open_loop_advances_the_phase_by_dt():
-    m = PendulumModel()
+    m = PendulumModel(options=THESIS)
     o = m.update(0.0, START_LEFT, Side.LEFT, _cmd())
     prev = o
     for n in range(1, 6):
@@ -241,7 +244,7 @@ def test_open_loop_advances_the_phase_by_dt():
 
 
 def test_open_loop_keeps_walking_in_place():
-    m = PendulumModel()
+    m = PendulumModel(options=THESIS)
     m.update(0.0, START_LEFT, Side.LEFT, _cmd())
     outs = [m.update(n * DT, None, None, _cmd()) for n in range(1, 301)]
     assert all(o.active and not o.closed_loop for o in outs)
@@ -253,7 +256,7 @@ def test_open_loop_keeps_walking_in_place():
     ComState(math.nan, -0.05, 0.0, 0.0), ComState(0.0, math.inf, 0.0, 0.0),
     ComState(1e6, -0.05, 0.0, 0.0), ComState(0.0, -0.05, 0.0, -1e6)])
 def test_implausible_com_is_treated_as_no_measurement(bad):
-    m = PendulumModel()
+    m = PendulumModel(options=THESIS)
     o0 = m.update(0.0, START_LEFT, Side.LEFT, _cmd())
     out = m.update(DT, bad, Side.LEFT, _cmd())
     assert out.active and not out.closed_loop
@@ -270,7 +273,7 @@ def test_implausible_com_is_treated_as_no_measurement(bad):
 
 
 def test_non_finite_time_does_not_raise_and_keeps_the_clock():
-    m = PendulumModel()
+    m = PendulumModel(options=THESIS)
     m.update(0.0, START_LEFT, Side.LEFT, _cmd())
     out = m.update(math.nan, START_LEFT, Side.LEFT, _cmd())     # dt = 0, previous time kept
     assert out.active and math.isfinite(out.phase_time) and out.elapsed_s == 0.0
@@ -278,7 +281,7 @@ def test_non_finite_time_does_not_raise_and_keeps_the_clock():
     assert nxt.phase_time - out.phase_time == pytest.approx(DT, abs=1e-12)
     assert nxt.elapsed_s == pytest.approx(DT, abs=1e-12)
     # a clock jump advances the model by at most 0.1 s
-    m = PendulumModel()
+    m = PendulumModel(options=THESIS)
     o = m.update(0.0, ComState(0.0, -0.06, 0.0, 0.25), Side.LEFT, _cmd())   # t = -0.134
     far = m.update(5.0, None, None, _cmd())
     assert not far.switched and far.elapsed_s == pytest.approx(0.1, abs=1e-12)
@@ -292,7 +295,7 @@ def test_com_in_other_sole_frame_is_transformed_with_other_sole():
     # the same physical state in the ground frame of the sole at ``other``
     com_right = lipm.to_next_frame(other, com_left)
     assert _max_diff(com_right, com_left) > 0.01
-    a, b = PendulumModel(), PendulumModel()
+    a, b = PendulumModel(options=THESIS), PendulumModel(options=THESIS)
     a.update(0.0, START_LEFT, Side.LEFT, cmd)
     b.update(0.0, START_LEFT, Side.LEFT, cmd)
     oa = a.update(DT, com_left, Side.LEFT, cmd)
@@ -304,7 +307,7 @@ def test_com_in_other_sole_frame_is_transformed_with_other_sole():
     assert _max_diff(ob.prediction, oa.prediction) < 1e-12
     assert ob.origin == pytest.approx(oa.origin, abs=1e-12)
     # com_side None means: already in the model's frame
-    c = PendulumModel()
+    c = PendulumModel(options=THESIS)
     c.update(0.0, START_LEFT, Side.LEFT, cmd)
     assert c.update(DT, com_left, None, cmd).measured == com_left
 
@@ -312,7 +315,7 @@ def test_com_in_other_sole_frame_is_transformed_with_other_sole():
 def _stop_run(v0, stop_at, n_cycles, plant_cls=None):
     """Walk at ``v0``, from cycle ``stop_at`` STOP with the command ramped to zero (as the
     engine does) and ``final_allowed`` once it is zero."""
-    m = PendulumModel()
+    m = PendulumModel(options=THESIS)
     plant = (plant_cls or IdealPlant)(ComState(0.0, -0.05, v0, 0.1))
 
     def command(n, p, last):

@@ -10,7 +10,7 @@ from nao_walk.tuning.cases import Case
 from nao_walk.tuning.optimizer import TuneError, TuneSettings, Tuner, default_cases
 from nao_walk.tuning.space import ParameterSpace
 
-SPACE = {'swing.step_height_m': (0.02, 0.04), 'speed.kp_rad_per_mps': (0.0, 0.3)}
+SPACE = {'swing.step_height_m': (0.015, 0.04), 'speed.kp_rad_per_mps': (0.0, 0.3)}   # holds the shipped values
 
 
 def test_tiny_real_run_writes_trials_and_a_loadable_best_set(tmp_path):

@@ -1,12 +1,12 @@
-# NOT the default: an opt-in overlay (nodes: --ros-args -p config_overlay:=tuned/walk_v3; in process:
-# WalkConfig.load(read_overrides('tuned/walk_v3'))). Against the shipped walk.yaml (in-process loop,
-# 30 s, seeds 0-2, bench/walk_directions.py, 2026-12-25): in place +0.003 m/s (shipped -0.021),
-# 0.1 -> 0.102..0.111 (0.062..0.066), 0.2 -> 0.185..0.195 (0.211..0.231), 0.25 m/s walks 30 s on
-# every seed at 0.243..0.250 (falls at 3.4-4.7 s), 0.1 sideways 0.094 drifting -0.007..-0.012 m/s
-# (0.080, -0.04), 0.4 rad/s in place 0.90 of the command (0.85). Not the default because backward
-# walking is lost: -0.1 m/s walks -0.029 (shipped -0.105). The shipped backward walk rides on the
-# in-place drift that the 3 cm swing apex causes; with the drift gone the CoM filter reads about
-# the commanded backward speed while the robot barely moves (README known limits).
+# Since 2026-12-25 the default: config/walk.yaml carries these values rounded to 2-3 digits, together
+# with the CoM filter's origin-offset state (com_filter.q_offset_m2), which is what made backward
+# walking work with them. As an overlay this file restores the unrounded values (nodes: --ros-args
+# -p config_overlay:=tuned/walk_v3; in process: WalkConfig.load(read_overrides('tuned/walk_v3'))).
+# Figures below were measured before the offset state existed (2-state CoM filter, shipped limits
+# lifted; in-process loop, 30 s, seeds 0-2, bench/walk_directions.py): in place +0.003 m/s (then
+# shipped -0.021), 0.1 -> 0.102..0.111, 0.2 -> 0.185..0.195, 0.25 m/s walked 30 s on every seed at
+# 0.243..0.250, 0.1 sideways 0.094, 0.4 rad/s in place 0.90 of the command; backward -0.1 m/s walked
+# only -0.029: the 2-state filter read about the commanded backward speed while the robot barely moved.
 # Largest 0.1 s torso push survived, min over seeds 0-1 x push times 6.0 / 6.13 s [N s], shipped -> v3
 # (bench/walk_push.py --seeds 0 1 --modes 0 0.2 --push-times 6.0 6.13 --iters 3): in place left 1.50 ->
 # 2.00, right 1.75 -> 2.25, front 1.00 -> 1.50, behind 2.50 -> 2.25; at 0.2 m/s left 1.50 -> 2.00,
