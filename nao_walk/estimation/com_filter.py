@@ -143,8 +143,9 @@ class ComKalman1D:
         lip = lipm_transition(p.k, dt)
         n = self.mu.size
         b = float(self.mu[2]) if n == 3 else 0.0
-        pendulum = prior is None and p.model == 'lipm' and math.isfinite(origin)
-        if prior is not None and all(math.isfinite(v) for v in prior):
+        external = prior is not None and all(math.isfinite(v) for v in prior)
+        pendulum = not external and p.model == 'lipm' and math.isfinite(origin)
+        if external:
             self.mu[:2] = prior
         elif pendulum:
             rel = lip @ np.array([self.mu[0] - origin - b, self.mu[1]])
