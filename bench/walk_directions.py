@@ -38,12 +38,13 @@ def lifted(flat: dict, vx: float, vy: float, wz: float) -> dict:
     non-zero axes needs each limit n times its component: lifting each limit only to its
     component gave r = n and scaled a combined case down by 1/n (vx 0.2 + wz 0.4 walked as
     0.1 + 0.2 before 2026-12-25)."""
+    from nao_walk.gait.command_envelope import passing_limits
+    lim = passing_limits(vx, vy, wz)
     out = dict(flat)
-    n = max(1, sum(1 for v in (vx, vy, wz) if v != 0.0))
-    out.setdefault('gait.max_forward_speed_mps', n * max(vx, 0.0) + 1e-6)
-    out.setdefault('gait.max_backward_speed_mps', n * max(-vx, 0.0) + 1e-6)
-    out.setdefault('gait.max_side_speed_mps', n * abs(vy) + 1e-6)
-    out.setdefault('gait.max_yaw_rate_radps', n * abs(wz) + 1e-6)
+    out.setdefault('gait.max_forward_speed_mps', lim.forward_mps + 1e-6)
+    out.setdefault('gait.max_backward_speed_mps', lim.backward_mps + 1e-6)
+    out.setdefault('gait.max_side_speed_mps', lim.side_mps + 1e-6)
+    out.setdefault('gait.max_yaw_rate_radps', lim.yaw_radps + 1e-6)
     return out
 
 

@@ -61,3 +61,11 @@ def test_the_most_extreme_commands_walk_10_s_without_a_fall(cmd):
     x0, y0 = log.torso[0][0], log.torso[0][1]
     x1, y1 = log.torso[-1][0], log.torso[-1][1]
     assert math.hypot(x1 - x0, y1 - y0) > 0.1                 # it did walk
+
+
+@pytest.mark.parametrize('cmd', [(0.2, 0.0, 0.4), (-0.15, 0.1, 0.0), (0.0, 0.0, 0.8), (0.1, -0.05, -0.3)])
+def test_passing_limits_are_the_smallest_that_pass_the_command(cmd):
+    from nao_walk.gait.command_envelope import envelope_radius, passing_limits
+    lim = passing_limits(*cmd)
+    assert limit_command(*cmd, lim) == (cmd, False)
+    assert envelope_radius(*cmd, lim) == pytest.approx(1.0)   # any smaller limit would scale it

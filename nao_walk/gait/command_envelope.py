@@ -55,3 +55,12 @@ def limit_command(vx: float, vy: float, wz: float,
         cx, cy, cw = cx / r, cy / r, cw / r
     out = (cx, cy, cw)
     return out, out != (vx, vy, wz)
+
+
+def passing_limits(vx: float, vy: float, wz: float) -> EnvelopeLimits:
+    """The smallest limits under which ``(vx, vy, wz)`` passes the envelope unchanged [m/s,
+    rad/s]: each limit ``n`` times its component, ``n`` = the number of non-zero axes (the
+    ratios in [1] sum to exactly 1). Benches and the tuner lift the configured limits to these
+    so a case measures how a command walks, not the clamp."""
+    n = max(1, sum(1 for v in (vx, vy, wz) if v != 0.0))
+    return EnvelopeLimits(n * max(vx, 0.0), n * max(-vx, 0.0), n * abs(vy), n * abs(wz))

@@ -44,6 +44,7 @@ import numpy as np
 from nao_sim_bridge.sim_config import SimConfig
 from nao_sim_bridge.sim_robot import SimRobot
 from nao_walk.controller.closed_loop import RunLog, WalkController, run
+from nao_walk.gait.command_envelope import passing_limits
 from nao_walk.controller.walk_config import WalkConfig
 from nao_walk.lipm.types import Side
 
@@ -116,11 +117,11 @@ def lift_speed_limits(config: WalkConfig, case: Case) -> WalkConfig:
     (nao_walk.gait.command_envelope), so ``n x`` each component lets a combined command pass
     unchanged."""
     g = config.gait
-    n = max(1, sum(1 for v in (case.vx_mps, case.vy_mps, case.wz_radps) if v != 0.0))
-    lifted = replace(g, max_forward_speed_mps=max(g.max_forward_speed_mps, n * case.vx_mps),
-                     max_backward_speed_mps=max(g.max_backward_speed_mps, -n * case.vx_mps),
-                     max_side_speed_mps=max(g.max_side_speed_mps, n * abs(case.vy_mps)),
-                     max_yaw_rate_radps=max(g.max_yaw_rate_radps, n * abs(case.wz_radps)))
+    need = passing_limits(case.vx_mps, case.vy_mps, case.wz_radps)
+    lifted = replace(g, max_forward_speed_mps=max(g.max_forward_speed_mps, need.forward_mps),
+                     max_backward_speed_mps=max(g.max_backward_speed_mps, need.backward_mps),
+                     max_side_speed_mps=max(g.max_side_speed_mps, need.side_mps),
+                     max_yaw_rate_radps=max(g.max_yaw_rate_radps, need.yaw_radps))
     return config if lifted == g else replace(config, gait=lifted)
 
 
