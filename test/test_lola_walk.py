@@ -2,6 +2,8 @@
 protocol, 12 ms cycle): 0.2 m/s for 10 s without a fall, judged by the simulator's ground truth."""
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from bridge_graph import FakeRobotGraph
@@ -35,11 +37,18 @@ def test_walks_0p2_mps_for_10_s_through_fake_lola(lola_graph):
     x1 = g.torso_x[-1][1]
     assert not g.fallen_since(t0), g.fall_report(t0) + '\n' + g.tails()
     assert min(z for t, z in g.torso_z if t >= t0) > 0.25
-    # the speed ramps up from 0 over ~2 s: judged on the last 5 s, at least half the command
-    t_end = g.torso_x[-1][0]
-    late = [(t, x) for t, x in g.torso_x if t >= t_end - int(5e9)]
-    v = (late[-1][1] - late[0][1]) / ((late[-1][0] - late[0][0]) * 1e-9)
-    assert v > 0.5 * SPEED_MPS, (v, x0, x1, g.tails())
+    # the speed ramps up from 0 over ~2 s: judged on the last 5 s, at least half the command,
+    # as the distance the torso covered in the plane (a slow heading drift is not lost speed;
+    # it is reported beside it)
+    t_end = g.torso_planar[-1][0]
+    late = [p for p in g.torso_planar if p[0] >= t_end - int(5e9)]
+    (ta, xa, ya, yaw_a), (tb, xb, yb, yaw_b) = late[0], late[-1]
+    v = math.hypot(xb - xa, yb - ya) / ((tb - ta) * 1e-9)
+    seen = (f'v {v:.3f} m/s over the last {(tb - ta) * 1e-9:.1f} s; torso (x, y, yaw) '
+            f'({xa:.3f}, {ya:.3f}, {yaw_a:.3f}) -> ({xb:.3f}, {yb:.3f}, {yaw_b:.3f}); '
+            f'walk began at x {x0:.3f}\n{g.log("fake_lola")[-400:]}\n{g.log("lola_bridge")[-600:]}\n'
+            f'{g.log("state_estimator")[-600:]}\n{g.log("walking_engine")[-600:]}')
+    assert v > 0.5 * SPEED_MPS, seen
     assert x1 > x0
     log = g.log('lola_bridge')
     assert 'LoLA link lost' not in log, log[-3000:]

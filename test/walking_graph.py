@@ -8,6 +8,7 @@ stops everything (SIGINT, wait, SIGKILL) and is safe to call twice.
 """
 from __future__ import annotations
 
+import math
 import os
 import random
 import signal
@@ -77,6 +78,7 @@ class WalkingGraph:
         self.fallen: list[tuple[int, bool]] = []
         self.torso_z: list[tuple[int, float]] = []
         self.torso_x: list[tuple[int, float]] = []
+        self.torso_planar: list[tuple[int, float, float, float]] = []   # (stamp, x, y, yaw)
         self.last_positions: list[float] = []
         self.health: dict[str, dict[str, str]] = {}   # /diagnostics: status name -> newest values
         n = self.node
@@ -114,6 +116,9 @@ class WalkingGraph:
         p = msg.pose.pose.position
         self.torso_z.append((ns(msg.header.stamp), p.z))
         self.torso_x.append((ns(msg.header.stamp), p.x))
+        q = msg.pose.pose.orientation
+        yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+        self.torso_planar.append((ns(msg.header.stamp), p.x, p.y, yaw))
 
     def _on_lipm(self, msg: JointState) -> None:
         try:
