@@ -8,7 +8,6 @@ stops everything (SIGINT, wait, SIGKILL) and is safe to call twice.
 """
 from __future__ import annotations
 
-import math
 import os
 import random
 import signal
@@ -30,6 +29,7 @@ from std_msgs.msg import Bool, String
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
+from nao_walk.description.transforms import yaw_of_quaternion_wxyz
 from nao_walk.interfaces.records import LipmRecord, RecordCodec, RecordError
 
 BIN = Path(sys.executable).parent
@@ -117,8 +117,8 @@ class WalkingGraph:
         self.torso_z.append((ns(msg.header.stamp), p.z))
         self.torso_x.append((ns(msg.header.stamp), p.x))
         q = msg.pose.pose.orientation
-        yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-        self.torso_planar.append((ns(msg.header.stamp), p.x, p.y, yaw))
+        self.torso_planar.append((ns(msg.header.stamp), p.x, p.y,
+                                  yaw_of_quaternion_wxyz((q.w, q.x, q.y, q.z))))
 
     def _on_lipm(self, msg: JointState) -> None:
         try:
