@@ -37,7 +37,7 @@ def lifted(flat: dict, vx: float, vy: float, wz: float) -> dict:
     The envelope sums the axis ratios (nao_walk.gait.command_envelope), so a command with n
     non-zero axes needs each limit n times its component: lifting each limit only to its
     component gave r = n and scaled a combined case down by 1/n (vx 0.2 + wz 0.4 walked as
-    0.1 + 0.2 before 2026-12-25)."""
+    0.1 + 0.2 before passing_limits)."""
     from nao_walk.gait.command_envelope import passing_limits
     lim = passing_limits(vx, vy, wz)
     out = dict(flat)

@@ -3,7 +3,7 @@
 # the floor below the support ankle, x forward along the foot, y left, z up).
 # Loaded by nao_walk.gait.engine.WalkConfig.from_dict(nao_walk.description.resources.load_config('walk')); nodes
 # expose each key as a ROS parameter '<section>.<key>'.
-# Provenance of the walking set (2026-12-25): the values marked 'tuned (v3 run)' plus the swing
+# Provenance of the walking set: the values marked 'tuned (v3 run)' plus the swing
 # apex are trial 80 of `bench/tune.py --evaluations 80 --population 8 --sigma 0.2 --seeds 0 1
 # --phases 0.25 0.75 --push 1.2 --vx 0.2 --commands 0,0,0 0.1,0,0 ' -0.1,0,0' 0,0.1,0 0,0,0.4
 # 0.25,0,0 --duration 10 --space config/tuned/space_v3.yaml` (config/tuned/walk_v3.yaml, here
@@ -57,7 +57,7 @@ lipm_model:
   min_phase_fraction: 0.5       # no load switch before this fraction of the planned phase
   max_overtime_s: 0.1           # past t_e without load transfer this long: switch anyway
 gait:
-  # limits: every one walked 30 s on noise seeds 0-2 (bench/walk_directions.py, 2026-12-25):
+  # limits: every one walked 30 s on noise seeds 0-2 (bench/walk_directions.py):
   # 0.25 m/s at 0.245-0.247 true (0.30 falls at 4.6-19 s); -0.15 at -0.151..-0.155; 0.15 m/s
   # sideways at 0.119-0.122 (the 0.085 m side-step limit binds); 0.8 rad/s at 0.89-0.95 of it
   max_forward_speed_mps: 0.25
@@ -81,7 +81,7 @@ gait:
   speed_measure: com            # PI input: com (thesis: mean CoM velocity) | stride (step / phase)
 swing:
   # swing apex h = step_height_m + step_height_per_travel_m_per_m * (planar sole travel [m]).
-  # 0.03 constant (before 2026-12-25): in place drifted -0.021 m/s backwards, and backward
+  # 0.03 constant (before the v3 set): in place drifted -0.021 m/s backwards, and backward
   # walking rode on that drift; the tuned low apex removes the drift, and with the CoM filter's
   # origin-offset state (com_filter.q_offset_m2) backward walking no longer needs it
   step_height_m: 0.019

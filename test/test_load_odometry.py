@@ -139,14 +139,15 @@ def _odometry_error(cmd: tuple[float, float, float], seconds: float = 10.0):
 
 def test_odometry_of_a_curve_and_a_slow_walk():
     """10 s of vx 0.15 m/s + wz 0.3 rad/s and of 0.1 m/s (seed 0). Chained at the gait's switch
-    the curve's yaw was off by 0.19 rad and the slow walk by 8.6 % of its path. With the walk of
-    2026-12-25 (which turns at 1.03-1.05 of the command instead of ~0.85) the curve's yaw error
-    is +0.145 rad (position 4.0 % of the path): the lightly loaded sole turns on the floor,
-    which a V3.3 cannot see (no yaw gyro)."""
+    the curve's yaw was off by 0.19 rad and the slow walk by 8.6 % of its path. With the shipped
+    walk (the v3 tuner set, which turns at 1.03-1.05 of the command instead of ~0.85) the curve's
+    yaw error is +0.145 rad (position 4.0 % of the path): the lightly loaded sole turns on the
+    floor, which a V3.3 cannot see (no yaw gyro)."""
     rel, yaw = _odometry_error((0.15, 0.0, 0.3))
     assert abs(yaw) < 0.16 and rel < 0.08, (rel, yaw)
     rel, yaw = _odometry_error((0.1, 0.0, 0.0))
-    assert rel < 0.07 and abs(yaw) < 0.1, (rel, yaw)   # 2026-12-25 walk: 6.3 % (before: < 5 %)
+    # shipped walk: 6.3 % (the walk before the v3 set: < 5 %)
+    assert rel < 0.07 and abs(yaw) < 0.1, (rel, yaw)
 
 
 def test_world_yaw_rate_of_a_tilted_torso():
@@ -199,7 +200,7 @@ def test_without_a_yaw_gyro_the_rate_is_ignored():
 
 def test_a_v6_yaw_gyro_keeps_the_in_place_turn():
     """10 s turning in place at 0.4 rad/s with a 3-axis gyro (seed 0): without the slip tracking
-    the odometry overestimated the turn by 0.5 rad (0.29 with the walk of 2026-12-25), with it
+    the odometry overestimated the turn by 0.5 rad (0.29 with the shipped walk), with it
     the error stays below 0.2 rad."""
     import numpy as np
     from nao_sim_bridge.sim_config import SimConfig

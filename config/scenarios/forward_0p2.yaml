@@ -1,4 +1,4 @@
-# Walk forward at 0.2 m/s for 20 s (in process, 2026-12-25 walk: 3.40 m, 0.182-0.184 m/s after the ramp).
+# Walk forward at 0.2 m/s for 20 s (in process, shipped walk: 3.40 m, 0.182-0.184 m/s after the ramp).
 name: forward_0p2
 description: stand 1 s, walk forward 0.2 m/s for 20 s, stop, stand 2 s
 duration_s: 23.0

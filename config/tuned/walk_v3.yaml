@@ -1,4 +1,4 @@
-# Since 2026-12-25 the default: config/walk.yaml carries these values rounded to 2-3 digits, together
+# The default: config/walk.yaml carries these values rounded to 2-3 digits, together
 # with the CoM filter's origin-offset state (com_filter.q_offset_m2), which is what made backward
 # walking work with them. As an overlay this file restores the unrounded values (nodes: --ros-args
 # -p config_overlay:=tuned/walk_v3; in process: WalkConfig.load(read_overrides('tuned/walk_v3'))).

@@ -243,7 +243,7 @@ class ComFilter:
         foot, so in the new support frame ``b_y`` changes sign. 'mirror' flips the mean and its
         covariances with y and y' (the consistent transform); 'mirror_mean' flips the mean only;
         'reset' starts each phase at ``b_y = 0``. Why the default is 'mirror_mean' (in-process
-        loop, 2026-12-25): with 'mirror' ``b_y`` learns that the real lateral ZMP lies about
+        loop, shipped walk): with 'mirror' ``b_y`` learns that the real lateral ZMP lies about
         2.5 cm inward of the planned origin (1e-7 per 10 ms: within 5 s; 1e-10: 1.2 cm after
         57 s and still growing), but the lateral planner (eq. 8.7 timing) does not use ``b``,
         and the walk fell on every case at 1e-7 (0.2 m/s at 12-18 s, sideways at 5-7 s).

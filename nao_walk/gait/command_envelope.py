@@ -13,7 +13,7 @@ scaled by 1/r, keeping its direction.
 
 Why the convex hull and not the ellipsoid with the limits as half-axes (used before): the limits
 are measured one axis at a time, and combinations beyond the hull fell. In-process loop, limits
-0.2 / 0.15 / 0.15 m/s and 0.6 rad/s, 20-30 s, seeds 0-2 (bench/walk_directions.py, 2026-12-24):
+0.2 / 0.15 / 0.15 m/s and 0.6 rad/s, 20-30 s, seeds 0-2 (bench/walk_directions.py):
 inside the ellipsoid but outside the hull (0.2, 0, 0.1) fell on 2 of 3 seeds (16-18 s), (0.2, 0,
 0.2), (0.2, 0, 0.3), (0.2, 0, -0.4) and (0.15, 0, 0.4) on 3 of 3 (4-12 s); on the hull's boundary
 (0.1, +-0.075, 0), (0.15, 0.0375, 0), (0.1, 0, 0.3), (0.15, 0, +-0.15), (0, 0.075, 0.3),
