@@ -96,45 +96,73 @@ class ContactReader:
         self._empty = ContactState(np.zeros(2), nan3, nan3, nan3, 0.0, np.zeros(8))
 
     def read(self, data: mujoco.MjData) -> ContactState:
-        """Contact state of the current ``data`` (needs forward dynamics: after mj_step/mj_forward)."""
+        """Contact state of the current ``data`` (needs forward dynamics: after mj_step/mj_forward).
+
+        A plain loop over the few (typically 2-8) contacts: per-contact numpy calls would cost
+        more than the arithmetic."""
         n = data.ncon
         if n == 0:
             return self._empty
         con = data.contact
-        geom = con.geom
-        adr = con.efc_address
-        g0, g1 = geom[:, 0], geom[:, 1]
-        floor0 = g0 == self._floor
-        active = (floor0 | (g1 == self._floor)) & (adr >= 0)
-        fn = data.efc_force[np.maximum(adr, 0)] * active
-        np.maximum(fn, 0.0, out=fn)
-        total = float(fn.sum())
+        floor = self._floor
+        geom = con.geom.tolist()
+        adr = con.efc_address.tolist()
+        pos = con.pos.tolist()
+        efc = data.efc_force
+        side_of = self._side
+        total = 0.0
+        zmp = [0.0, 0.0, 0.0]
+        foot = [0.0, 0.0]
+        cop = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
+        loaded: list[tuple[int, float, list[float]]] = []
+        for i in range(n):
+            g0, g1 = geom[i]
+            if adr[i] < 0 or (g0 != floor and g1 != floor):
+                continue
+            fn = float(efc[adr[i]])
+            if not fn > 0.0:
+                continue
+            p = pos[i]
+            total += fn
+            zmp[0] += fn * p[0]
+            zmp[1] += fn * p[1]
+            zmp[2] += fn * p[2]
+            s = int(side_of[g1 if g0 == floor else g0])
+            if s >= 0:
+                foot[s] += fn
+                c = cop[s]
+                c[0] += fn * p[0]
+                c[1] += fn * p[1]
+                c[2] += fn * p[2]
+                loaded.append((s, fn, p))
         if total <= 1e-9:
             return self._empty
-        pos = con.pos
-        zmp = fn @ pos / total
-        side = self._side[np.where(floor0, g1, g0)]
-        w = np.column_stack([fn * (side == 0), fn * (side == 1)])       # (n, 2)
-        forces = w.sum(axis=0)
         cops = np.full((2, 3), np.nan)
-        loaded = forces > 1e-9
-        cops[loaded] = (w.T @ pos)[loaded] / forces[loaded, None]
-        fsr = np.zeros(8)
-        sel = (side >= 0) & (fn > 0.0)
-        if sel.any():
-            s = side[sel]
-            bodies = self._feet[s]
-            rel = pos[sel] - data.xpos[bodies]
-            local = np.einsum('ni,nij->nj', rel, data.xmat[bodies].reshape(-1, 3, 3))
-            u = np.clip((local[:, 0] - self._x0[s]) / self._dx[s], 0.0, 1.0)
-            v = np.clip((local[:, 1] - self._y0[s]) / self._dy[s], 0.0, 1.0)
-            f = fn[sel]
-            fu = f * u
-            fr = f - fu
-            base = 4 * s
-            fsr = (np.bincount(base, fu * v, 8) + np.bincount(base + 1, fu - fu * v, 8)
-                   + np.bincount(base + 2, fr * v, 8) + np.bincount(base + 3, fr - fr * v, 8))
-        return ContactState(forces, cops[0], cops[1], zmp, total, fsr)
+        for s in (0, 1):
+            if foot[s] > 1e-9:
+                cops[s] = [v / foot[s] for v in cop[s]]
+        fsr = [0.0] * 8
+        if loaded:
+            xpos, xmat = data.xpos, data.xmat
+            frames = [(xpos[b].tolist(), xmat[b].tolist()) for b in self._feet.tolist()]
+            x0, dx, y0, dy = (self._x0.tolist(), self._dx.tolist(), self._y0.tolist(),
+                              self._dy.tolist())
+            for s, fn, p in loaded:
+                o, r = frames[s]                  # r: row-major 3x3 world_R_foot
+                rx, ry, rz = p[0] - o[0], p[1] - o[1], p[2] - o[2]
+                lx = rx * r[0] + ry * r[3] + rz * r[6]        # local = R^T (p - o)
+                ly = rx * r[1] + ry * r[4] + rz * r[7]
+                u = min(1.0, max(0.0, (lx - x0[s]) / dx[s]))
+                v = min(1.0, max(0.0, (ly - y0[s]) / dy[s]))
+                fu = fn * u
+                fr = fn - fu
+                base = 4 * s
+                fsr[base] += fu * v
+                fsr[base + 1] += fu - fu * v
+                fsr[base + 2] += fr * v
+                fsr[base + 3] += fr - fr * v
+        return ContactState(np.array(foot), cops[0], cops[1],
+                            np.array([v / total for v in zmp]), total, np.array(fsr))
 
     def reference_fsr(self, data: mujoco.MjData) -> Array:
         """The same cell forces computed foot by foot with distribute_to_cells (slow, for tests)."""

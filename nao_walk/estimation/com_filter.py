@@ -118,8 +118,8 @@ class ComKalman1D:
         else:
             self.mu = np.array([x, v], dtype=float)
             self.P = np.diag([params.init_pos_var_m2, params.init_vel_var_m2ps2])
-        self.C = np.zeros((1, self.mu.size))
-        self.C[0, 0] = 1.0
+        q = [params.q_pos_m2, params.q_vel_m2ps2, params.q_offset_m2][:self.mu.size]
+        self._q = np.diag(q)                 # process noise per Q_REFERENCE_DT_S
         self.last_innovation = 0.0
 
     def reset(self, x: float, v: float = 0.0) -> None:
@@ -140,38 +140,43 @@ class ComKalman1D:
         if not (math.isfinite(dt) and dt > 0):
             return
         p = self.params
-        lip = lipm_transition(p.k, dt)
+        k = p.k
+        c, sk = math.cosh(k * dt), math.sinh(k * dt)       # lipm_transition, written out
         n = self.mu.size
         b = float(self.mu[2]) if n == 3 else 0.0
-        external = prior is not None and all(math.isfinite(v) for v in prior)
+        x, v = float(self.mu[0]), float(self.mu[1])
+        external = prior is not None and all(math.isfinite(u) for u in prior)
         pendulum = not external and p.model == 'lipm' and math.isfinite(origin)
         if external:
             self.mu[:2] = prior
         elif pendulum:
-            rel = lip @ np.array([self.mu[0] - origin - b, self.mu[1]])
-            self.mu[:2] = (rel[0] + origin + b, rel[1])
+            rel = x - origin - b
+            self.mu[:2] = (c * rel + sk / k * v + origin + b, k * sk * rel + c * v)
         else:
-            self.mu[:2] = (self.mu[0] + dt * self.mu[1], self.mu[1])
-        a = np.eye(n)
-        a[:2, :2] = lip if p.covariance == 'lipm' else np.array([[1.0, dt], [0.0, 1.0]])
-        if n == 3 and pendulum:
-            a[0, 2], a[1, 2] = 1.0 - lip[0, 0], -lip[1, 0]
-        q = np.zeros((n, n))
-        q[0, 0], q[1, 1] = p.q_pos_m2, p.q_vel_m2ps2
+            self.mu[:2] = (x + dt * v, v)
+        if p.covariance == 'lipm':
+            a2 = [[c, sk / k], [k * sk, c]]
+        else:
+            a2 = [[1.0, dt], [0.0, 1.0]]
         if n == 3:
-            q[2, 2] = p.q_offset_m2
-        self.P = a @ self.P @ a.T + q * (dt / Q_REFERENCE_DT_S)
+            e0, e1 = (1.0 - c, -k * sk) if pendulum else (0.0, 0.0)
+            a = np.array([[a2[0][0], a2[0][1], e0], [a2[1][0], a2[1][1], e1], [0.0, 0.0, 1.0]])
+        else:
+            a = np.array(a2)
+        self.P = a @ self.P @ a.T + self._q * (dt / Q_REFERENCE_DT_S)
 
     def update(self, measured: float) -> bool:
-        """Measurement update with a projected CoM position [m]; False if not finite."""
+        """Measurement update with a projected CoM position [m]; False if not finite.
+
+        ``C = [1, 0(, 0)]``, so ``P C^T`` is the first column of ``P`` and ``K C P`` the outer
+        product of the gain with the first row."""
         if not math.isfinite(measured):
             return False
-        c = self.C
         s = float(self.P[0, 0]) + self.params.r_pos_m2
-        gain = (self.P @ c.T) / s
-        self.last_innovation = measured - self.mu[0]
-        self.mu = self.mu + gain[:, 0] * self.last_innovation
-        self.P = self.P - gain @ c @ self.P
+        gain = self.P[:, 0] / s
+        self.last_innovation = measured - float(self.mu[0])
+        self.mu = self.mu + gain * self.last_innovation
+        self.P = self.P - np.outer(gain, self.P[0])
         self.P = 0.5 * (self.P + self.P.T)
         return True
 

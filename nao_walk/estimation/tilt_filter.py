@@ -53,20 +53,45 @@ class TiltFilterParams:
 
 
 class _AngleBiasKalman:
+    """State ``[angle, bias]`` and its covariance ``P`` as plain floats: the 2x2 algebra of the
+    module docstring written out (numpy arrays of this size cost more than the arithmetic)."""
+
     def __init__(self, params: TiltFilterParams) -> None:
         self.p = params
-        self.s = np.zeros(2)
-        self.P = np.diag([0.1, 1e-3])
+        self.angle = 0.0
+        self.bias = 0.0
+        self.p00, self.p01, self.p10, self.p11 = 0.1, 0.0, 0.0, 1e-3
+
+    @property
+    def s(self) -> NDArray[np.float64]:
+        """State ``[angle, bias]`` [rad, rad/s] (a copy)."""
+        return np.array([self.angle, self.bias])
+
+    @property
+    def P(self) -> NDArray[np.float64]:
+        """Covariance of the state (a copy)."""
+        return np.array([[self.p00, self.p01], [self.p10, self.p11]])
 
     def predict(self, rate: float, dt: float) -> None:
-        f = np.array([[1.0, -dt], [0.0, 1.0]])
-        self.s = np.array([self.s[0] + (rate - self.s[1]) * dt, self.s[1]])
-        self.P = f @ self.P @ f.T + np.diag([self.p.q_angle_rad2ps, self.p.q_bias_rad2ps3]) * dt
+        """``angle += (rate - bias) dt``; ``P = F P F^T + Q dt`` with ``F = [[1, -dt], [0, 1]]``."""
+        self.angle = self.angle + (rate - self.bias) * dt
+        a0 = self.p00 - dt * self.p10            # first row of F P
+        a1 = self.p01 - dt * self.p11
+        self.p00 = a0 - a1 * dt + self.p.q_angle_rad2ps * dt
+        self.p01 = a1
+        self.p10 = self.p10 - self.p11 * dt
+        self.p11 = self.p11 + self.p.q_bias_rad2ps3 * dt
 
     def update(self, angle: float, r: float) -> None:
-        gain = self.P[:, 0] / (self.P[0, 0] + r)
-        self.s = self.s + gain * (angle - self.s[0])
-        self.P = self.P - np.outer(gain, self.P[0, :])
+        """Measurement of the angle with variance ``r``: gain ``K = P[:, 0] / (P00 + r)``."""
+        s = self.p00 + r
+        k0, k1 = self.p00 / s, self.p10 / s
+        innovation = angle - self.angle
+        self.angle = self.angle + k0 * innovation
+        self.bias = self.bias + k1 * innovation
+        p00, p01 = self.p00, self.p01
+        self.p00, self.p01 = p00 - k0 * p00, p01 - k0 * p01
+        self.p10, self.p11 = self.p10 - k1 * p00, self.p11 - k1 * p01
 
 
 class TiltFilter:
@@ -80,27 +105,27 @@ class TiltFilter:
 
     def reset(self, roll: float = 0.0, pitch: float = 0.0) -> None:
         self.__init__(self.params)
-        self.roll_f.s[0], self.pitch_f.s[0] = roll, pitch
+        self.roll_f.angle, self.pitch_f.angle = float(roll), float(pitch)
         self.initialised = True
 
     def step(self, gyro: ArrayLike, fk_roll_pitch: ArrayLike | None, dt: float,
              accel: ArrayLike | None = None) -> tuple[float, float]:
         """One cycle; returns filtered (roll, pitch) [rad]. Non-finite inputs are skipped."""
-        g = np.asarray(gyro, float).ravel()
-        fk = None if fk_roll_pitch is None else np.asarray(fk_roll_pitch, float).ravel()
-        fk_ok = fk is not None and fk.size == 2 and bool(np.all(np.isfinite(fk)))
+        g = _floats(gyro)
+        fk = None if fk_roll_pitch is None else _floats(fk_roll_pitch)
+        fk_ok = fk is not None and len(fk) == 2 and all(map(math.isfinite, fk))
         if not self.initialised:
             if fk_ok:
-                self.reset(float(fk[0]), float(fk[1]))
+                self.reset(fk[0], fk[1])
             return self.angles
-        if g.size == 3 and np.all(np.isfinite(g)) and math.isfinite(dt) and dt > 0:
-            r, p = self.angles
+        if len(g) == 3 and all(map(math.isfinite, g)) and math.isfinite(dt) and dt > 0:
+            r, p = self.roll_f.angle, self.pitch_f.angle
             cr, sr, tp = math.cos(r), math.sin(r), math.tan(max(min(p, 1.4), -1.4))
             self.roll_f.predict(g[0] + sr * tp * g[1] + cr * tp * g[2], dt)
             self.pitch_f.predict(cr * g[1] - sr * g[2], dt)
         if fk_ok:
-            self.roll_f.update(float(fk[0]), self.params.r_fk_rad2)
-            self.pitch_f.update(float(fk[1]), self.params.r_fk_rad2)
+            self.roll_f.update(fk[0], self.params.r_fk_rad2)
+            self.pitch_f.update(fk[1], self.params.r_fk_rad2)
         if self.params.use_accelerometer and accel is not None:
             acc_tilt = accelerometer_tilt(accel, self.params.gravity_mps2,
                                           self.params.accel_gate_mps2)
@@ -111,11 +136,16 @@ class TiltFilter:
 
     @property
     def angles(self) -> tuple[float, float]:
-        return float(self.roll_f.s[0]), float(self.pitch_f.s[0])
+        return self.roll_f.angle, self.pitch_f.angle
 
     @property
     def gyro_bias(self) -> tuple[float, float]:
-        return float(self.roll_f.s[1]), float(self.pitch_f.s[1])
+        return self.roll_f.bias, self.pitch_f.bias
+
+
+def _floats(values: ArrayLike) -> list[float]:
+    """``values`` flattened to Python floats (a sequence or an array of any shape)."""
+    return np.asarray(values, dtype=float).ravel().tolist()
 
 
 def accelerometer_tilt(accel: ArrayLike, gravity: float = 9.81,
