@@ -36,7 +36,7 @@ def compose(pose: tuple[float, float, float], step: Step) -> tuple[float, float,
 def planar_step(T_torso_old_sole: ArrayLike, T_torso_new_sole: ArrayLike) -> Step:
     """Measured footstep: planar pose of the new sole in the old sole's ground frame.
 
-    From forward kinematics at the support switch (both soles in torso coordinates, 4x4):
+    From forward kinematics at the support switch (both soles in torso coordinates, rigid 4x4):
     ``T = inv(T_torso_old) T_torso_new``; step = ``(T[0,3], T[1,3], atan2(T[1,0], T[0,0]))``
     (the old sole is taken as flat; height and tilt are dropped). Feed it to
     :meth:`FootstepOdometry.on_switch` and ``ComFilter.reframe`` instead of the planned step,
@@ -44,10 +44,18 @@ def planar_step(T_torso_old_sole: ArrayLike, T_torso_new_sole: ArrayLike) -> Ste
     """
     a = np.asarray(T_torso_old_sole, float)
     b = np.asarray(T_torso_new_sole, float)
-    if a.shape != (4, 4) or b.shape != (4, 4) or not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
+    if a.shape != (4, 4) or b.shape != (4, 4):
         return Step(float('nan'), float('nan'), float('nan'))
-    rel = np.linalg.solve(a, b)
-    return Step(float(rel[0, 3]), float(rel[1, 3]), math.atan2(rel[1, 0], rel[0, 0]))
+    rows_a, rows_b = a.tolist(), b.tolist()
+    if not all(math.isfinite(v) for row in rows_a + rows_b for v in row):
+        return Step(float('nan'), float('nan'), float('nan'))
+    # rigid transforms: inv(T_old) T_new = [R_oᵀ R_n, R_oᵀ (p_n - p_o)]; only the planar entries
+    (r00, r01, _, px), (r10, r11, _, py), (r20, r21, _, pz), _ = rows_a
+    (n00, _, _, qx), (n10, _, _, qy), (n20, _, _, qz), _ = rows_b
+    dx, dy, dz = qx - px, qy - py, qz - pz
+    vals = (r00 * dx + r10 * dy + r20 * dz, r01 * dx + r11 * dy + r21 * dz,
+            r00 * n00 + r10 * n10 + r20 * n20, r01 * n00 + r11 * n10 + r21 * n20)
+    return Step(vals[0], vals[1], math.atan2(vals[3], vals[2]))
 
 
 class FootstepOdometry:

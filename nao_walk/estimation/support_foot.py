@@ -67,24 +67,29 @@ class SupportEstimate:
     bad_cells: int
 
 
-def _clean(forces: ArrayLike) -> tuple[np.ndarray, int]:
+def _clean(forces: ArrayLike) -> tuple[list[float], int]:
+    """The 8 cell forces as floats, non-finite and negative ones set to 0, and the count of
+    non-finite ones (8 for a malformed array). Plain floats: 8 values cost less that way."""
     f = np.asarray(forces, dtype=float).ravel()
     if f.size != 8:
-        return np.zeros(8), 8
-    bad = int(np.count_nonzero(~np.isfinite(f)))
-    f = np.where(np.isfinite(f), f, 0.0)
-    return np.maximum(f, 0.0), bad
+        return [0.0] * 8, 8
+    vals = f.tolist()
+    bad = sum(1 for v in vals if not math.isfinite(v))
+    return [v if v > 0.0 and math.isfinite(v) else 0.0 for v in vals], bad
 
 
 def foot_cop(forces4: ArrayLike, positions4: ArrayLike, min_force: float) -> tuple[float, float] | None:
     """Force-weighted mean of 4 cell positions [m], None below ``min_force`` [N]."""
-    f = np.asarray(forces4, float)
-    p = np.asarray(positions4, float).reshape(4, 2)
-    total = float(f.sum())
+    return _cop(np.asarray(forces4, float).ravel().tolist(),
+                np.asarray(positions4, float).reshape(4, 2).tolist(), min_force)
+
+
+def _cop(f: list[float], p: list[list[float]], min_force: float) -> tuple[float, float] | None:
+    total = sum(f)
     if total <= max(min_force, 1e-9):
         return None
-    c = f @ p / total
-    return float(c[0]), float(c[1])
+    return (sum(fi * pi[0] for fi, pi in zip(f, p)) / total,
+            sum(fi * pi[1] for fi, pi in zip(f, p)) / total)
 
 
 class SupportFootDetector:
@@ -97,11 +102,12 @@ class SupportFootDetector:
             if pos.shape != (8, 2) or not np.all(np.isfinite(pos)):
                 raise SupportFootError('FSR positions must be a finite 8 x 2 array')
             self.positions = pos
+            self._cells = pos.tolist()
         self.support = initial
 
     def update(self, forces: ArrayLike, gait_side: Side | None = None) -> SupportEstimate:
         f, bad = _clean(forces)
-        fl, fr = float(f[:4].sum()), float(f[4:].sum())
+        fl, fr = sum(f[:4]), sum(f[4:])
         m = self.params.min_contact_force_n
         cl, cr = fl > m, fr > m
         contact = Contact.BOTH if cl and cr else Contact.LEFT if cl else Contact.RIGHT if cr else Contact.NONE
@@ -114,8 +120,8 @@ class SupportFootDetector:
             self.support, switched = other, True
         cop_l = cop_r = None
         if self.positions is not None:
-            cop_l = foot_cop(f[:4], self.positions[:4], m)
-            cop_r = foot_cop(f[4:], self.positions[4:], m)
+            cop_l = _cop(f[:4], self._cells[:4], m)
+            cop_r = _cop(f[4:], self._cells[4:], m)
         return SupportEstimate(self.support, contact, fl, fr, w, cop_l, cop_r, switched, bad)
 
 
@@ -123,23 +129,23 @@ class SupportFootDetector:
 # count more than inner ones, so the share crosses 1/2 only once the CoP has moved well onto a foot
 OUTER_WEIGHT = 0.8
 INNER_WEIGHT = 0.3
-CELL_WEIGHTS = np.array([OUTER_WEIGHT, INNER_WEIGHT, OUTER_WEIGHT, INNER_WEIGHT,
-                         INNER_WEIGHT, OUTER_WEIGHT, INNER_WEIGHT, OUTER_WEIGHT])
+CELL_WEIGHTS = (OUTER_WEIGHT, INNER_WEIGHT, OUTER_WEIGHT, INNER_WEIGHT,
+                INNER_WEIGHT, OUTER_WEIGHT, INNER_WEIGHT, OUTER_WEIGHT)
 
 
 def foot_forces(forces: ArrayLike) -> tuple[float, float]:
     """Total force [N] under the left and the right sole (8 cells, LFsr* then RFsr*);
     non-finite or negative cells count 0, a malformed array gives (0, 0)."""
     f, _ = _clean(forces)
-    return float(f[:4].sum()), float(f[4:].sum())
+    return sum(f[:4]), sum(f[4:])
 
 
 def foot_load(forces: ArrayLike, side: Side) -> tuple[float, float]:
     """(weighted share, force [N]) of the foot ``side``: ``sum_side w_i F_i / sum w_i F_i``
     over all 8 cells (0.5 with no load at all); non-finite/negative cells count 0."""
     f, _ = _clean(forces)
-    wf = CELL_WEIGHTS * f
-    total = float(wf.sum())
+    wf = [w * v for w, v in zip(CELL_WEIGHTS, f)]
+    total = sum(wf)
     part = wf[:4] if side == Side.LEFT else wf[4:]
-    force = float((f[:4] if side == Side.LEFT else f[4:]).sum())
-    return (float(part.sum()) / total if total > 1e-9 else 0.5), force
+    force = sum(f[:4] if side == Side.LEFT else f[4:])
+    return (sum(part) / total if total > 1e-9 else 0.5), force
