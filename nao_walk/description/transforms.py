@@ -68,7 +68,11 @@ def rot_axis(axis: ArrayLike, angle: float) -> Matrix:
 def rpy_matrix(rpy: ArrayLike) -> NDArray[np.float64]:
     """3×3 rotation of URDF roll-pitch-yaw ``rpy`` [rad]: R = Rz(yaw) · Ry(pitch) · Rx(roll)."""
     r, p, y = (float(v) for v in rpy)
-    return (rot_z(y) @ rot_y(p) @ rot_x(r))[:3, :3]
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), \
+        math.sin(y)
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
 
 
 def from_rpy_xyz(rpy: ArrayLike, xyz: ArrayLike) -> Matrix:

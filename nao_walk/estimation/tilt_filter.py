@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from nao_walk.description.params import config_defaults
+from nao_walk.description.transforms import rpy_matrix
 
 
 class TiltFilterError(ValueError):
@@ -159,12 +160,7 @@ def accelerometer_tilt(accel: ArrayLike, gravity: float = 9.81,
 
 def ground_rotation(roll: float, pitch: float, yaw: float = 0.0) -> NDArray[np.float64]:
     """``R_ground_torso = Rz(yaw) Ry(pitch) Rx(roll)`` (3x3)."""
-    cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1.0]])
-    ry = np.array([[cp, 0, sp], [0, 1.0, 0], [-sp, 0, cp]])
-    rx = np.array([[1.0, 0, 0], [0, cr, -sr], [0, sr, cr]])
-    return rz @ ry @ rx
+    return rpy_matrix((roll, pitch, yaw))
 
 
 def project_com(com_in_torso: ArrayLike, R_ground_torso: ArrayLike,

@@ -161,6 +161,7 @@ class WholeBodyIk:
         support = targets.support
         rot = tf.rpy_matrix(targets.torso_rpy_rad)
         com_target = np.asarray(targets.com_m, dtype=float)
+        target_xyz = com_target.tolist()
         swing = np.asarray(targets.swing_sole, dtype=float)
         residual = np.inf
         reachable = True
@@ -187,9 +188,9 @@ class WholeBodyIk:
             reachable = pair.reachable
             frames = self.kin.forward_array(q)
             _, com_t = self.kin.com(q, frames=frames)
-            residual = float(np.linalg.norm(rot @ com_t + p_torso - com_target))
+            residual = math.dist((rot @ com_t + p_torso).tolist(), target_xyz)
             if residual < self.tolerance_m and reachable:
                 break
-        error = float(np.linalg.norm(self.achieved_com(frames, com_t, support) - com_target))
+        error = math.dist(self.achieved_com(frames, com_t, support).tolist(), target_xyz)
         return WholeBodyResult(q=q, com_error_m=error, iterations=used, reachable=reachable,
                                residual_m=residual)
