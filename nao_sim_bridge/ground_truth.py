@@ -88,9 +88,11 @@ class ContactReader:
                 self._side[g] = side
         self._rects = (cell_rectangle(sim.fsr_xy[:4]), cell_rectangle(sim.fsr_xy[4:]))
         r = np.array(self._rects)                  # (2, 4): x_rear, x_front, y_right, y_left
-        self._x0, self._dx = r[:, 0], r[:, 1] - r[:, 0]
-        self._y0, self._dy = r[:, 2], r[:, 3] - r[:, 2]
-        self._feet = np.array(sim.foot_body)
+        # per foot (left, right): cell rectangle origin and size in the foot frame [m], as
+        # floats for the per-contact loop of read()
+        self._x0, self._dx = r[:, 0].tolist(), (r[:, 1] - r[:, 0]).tolist()
+        self._y0, self._dy = r[:, 2].tolist(), (r[:, 3] - r[:, 2]).tolist()
+        self._feet = [int(b) for b in sim.foot_body]
         self._floor = sim.floor_geom
         nan3 = np.full(3, np.nan)
         self._empty = ContactState(np.zeros(2), nan3, nan3, nan3, 0.0, np.zeros(8))
@@ -144,9 +146,8 @@ class ContactReader:
         fsr = [0.0] * 8
         if loaded:
             xpos, xmat = data.xpos, data.xmat
-            frames = [(xpos[b].tolist(), xmat[b].tolist()) for b in self._feet.tolist()]
-            x0, dx, y0, dy = (self._x0.tolist(), self._dx.tolist(), self._y0.tolist(),
-                              self._dy.tolist())
+            frames = [(xpos[b].tolist(), xmat[b].tolist()) for b in self._feet]
+            x0, dx, y0, dy = self._x0, self._dx, self._y0, self._dy
             for s, fn, p in loaded:
                 o, r = frames[s]                  # r: row-major 3x3 world_R_foot
                 rx, ry, rz = p[0] - o[0], p[1] - o[1], p[2] - o[2]

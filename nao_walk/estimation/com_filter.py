@@ -141,7 +141,8 @@ class ComKalman1D:
             return
         p = self.params
         k = p.k
-        c, sk = math.cosh(k * dt), math.sinh(k * dt)       # lipm_transition, written out
+        lip = lipm_transition(k, dt).tolist()
+        c, s_k, k_s = lip[0][0], lip[0][1], lip[1][0]       # cosh, sinh / k, k sinh (k dt)
         n = self.mu.size
         b = float(self.mu[2]) if n == 3 else 0.0
         x, v = float(self.mu[0]), float(self.mu[1])
@@ -151,15 +152,15 @@ class ComKalman1D:
             self.mu[:2] = prior
         elif pendulum:
             rel = x - origin - b
-            self.mu[:2] = (c * rel + sk / k * v + origin + b, k * sk * rel + c * v)
+            self.mu[:2] = (c * rel + s_k * v + origin + b, k_s * rel + c * v)
         else:
             self.mu[:2] = (x + dt * v, v)
         if p.covariance == 'lipm':
-            a2 = [[c, sk / k], [k * sk, c]]
+            a2 = lip
         else:
             a2 = [[1.0, dt], [0.0, 1.0]]
         if n == 3:
-            e0, e1 = (1.0 - c, -k * sk) if pendulum else (0.0, 0.0)
+            e0, e1 = (1.0 - c, -k_s) if pendulum else (0.0, 0.0)
             a = np.array([[a2[0][0], a2[0][1], e0], [a2[1][0], a2[1][1], e1], [0.0, 0.0, 1.0]])
         else:
             a = np.array(a2)
