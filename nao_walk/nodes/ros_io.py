@@ -83,6 +83,12 @@ class SkipUnheard:
         return getattr(self._publisher, name)
 
 
+def heard(publisher: Any) -> bool:
+    """A subscription is matched to ``publisher`` (a Publisher or a wrapper of one): a message
+    for nobody need not be built."""
+    return publisher.get_subscription_count() > 0
+
+
 def skip_unheard(node: Node) -> None:
     """Wrap every volatile publisher attribute of ``node`` in :class:`SkipUnheard` (transient
     local ones keep their history for late subscribers and stay as they are)."""

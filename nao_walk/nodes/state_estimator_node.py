@@ -46,7 +46,7 @@ from nao_walk.description.robot_model import JOINT_NAMES
 from nao_walk.interfaces.stamps import stamp_to_ns, stamp_to_s
 from nao_walk.nodes.feedback_hold import FeedbackHold
 from nao_walk.nodes.input_health import InputHealth, chain_links
-from nao_walk.nodes.ros_io import CONTROL_QOS, spin_node, walk_config_parameters
+from nao_walk.nodes.ros_io import CONTROL_QOS, heard, spin_node, walk_config_parameters
 from nao_walk.estimation.state_estimation import StateEstimator
 from nao_walk.description.names import FSR_NAMES
 from nao_walk.estimation.support_foot import Contact
@@ -181,27 +181,33 @@ class StateEstimatorNode(Node):
         com.pose.pose.orientation = _quat(est.torso_rpy)
         com.twist.twist.linear.x, com.twist.twist.linear.y = est.com.vx, est.com.vy
         self.pub_com.publish(com)
-        code = wt.SUPPORT_NONE if est.contact == Contact.NONE.value else int(est.support)
-        self.pub_support.publish(Int8(data=code))
-        imu = Imu()
-        imu.header.stamp = stamp
-        imu.header.frame_id = 'base_link'
-        imu.orientation = _quat(est.torso_rpy)
-        imu.angular_velocity.x, imu.angular_velocity.y, imu.angular_velocity.z = map(float, gyro)
-        ax, ay, az = map(float, accel)
-        imu.linear_acceleration.x, imu.linear_acceleration.y, imu.linear_acceleration.z = ax, ay, az
-        self.pub_torso.publish(imu)
+        # the other outputs are built only for a matched subscriber (in the composed
+        # controller without a logger nobody listens, and building them costs more per cycle
+        # than the estimator's filters); the odometry runs every cycle either way
+        if heard(self.pub_support):
+            code = wt.SUPPORT_NONE if est.contact == Contact.NONE.value else int(est.support)
+            self.pub_support.publish(Int8(data=code))
+        if heard(self.pub_torso):
+            imu = Imu()
+            imu.header.stamp = stamp
+            imu.header.frame_id = 'base_link'
+            imu.orientation = com.pose.pose.orientation
+            imu.angular_velocity.x, imu.angular_velocity.y, imu.angular_velocity.z = map(float, gyro)
+            ax, ay, az = map(float, accel)
+            imu.linear_acceleration.x, imu.linear_acceleration.y, imu.linear_acceleration.z = ax, ay, az
+            self.pub_torso.publish(imu)
         x, y, yaw = self.odometry.update(t, est.support, est.other_sole, entry['fsr'],
                                          (est.com.x, est.com.y), est.torso_rpy, gyro)
-        odom = Odometry()
-        odom.header.stamp = stamp
-        odom.header.frame_id = 'odom'
-        odom.child_frame_id = 'base_footprint'
-        odom.pose.pose.position.x, odom.pose.pose.position.y = x, y
-        qw, qx, qy, qz = quaternion_wxyz_of_yaw(yaw)
-        odom.pose.pose.orientation = Quaternion(w=qw, x=qx, y=qy, z=qz)
-        odom.twist.twist.linear.x, odom.twist.twist.linear.y = est.com.vx, est.com.vy
-        self.pub_odom.publish(odom)
+        if heard(self.pub_odom):
+            odom = Odometry()
+            odom.header.stamp = stamp
+            odom.header.frame_id = 'odom'
+            odom.child_frame_id = 'base_footprint'
+            odom.pose.pose.position.x, odom.pose.pose.position.y = x, y
+            qw, qx, qy, qz = quaternion_wxyz_of_yaw(yaw)
+            odom.pose.pose.orientation = Quaternion(w=qw, x=qx, y=qy, z=qz)
+            odom.twist.twist.linear.x, odom.twist.twist.linear.y = est.com.vx, est.com.vy
+            self.pub_odom.publish(odom)
 
     _reset_ns: int | None = None
     _last_cycle_ns: int | None = None

@@ -45,6 +45,25 @@ class HandOver:
         return getattr(self._publisher, name)
 
 
+def share_clock(nodes) -> bool:
+    """Drive the clocks of ``nodes`` from the first node's ``/clock`` subscription.
+
+    With ``use_sim_time`` every rclpy node subscribes to ``/clock`` itself, so one process of
+    four nodes takes, converts and dispatches the same message four times per cycle. rclpy has
+    no public handle on a node's time source, hence the private ``_time_source``; without it
+    (another rclpy) or when the nodes disagree on ``use_sim_time`` nothing is changed.
+    Returns whether the clocks are shared."""
+    sources = [getattr(node, '_time_source', None) for node in nodes]
+    sim_time = {bool(node.get_parameter('use_sim_time').value) for node in nodes}
+    if len(nodes) < 2 or any(s is None for s in sources) or sim_time != {True}:
+        return False
+    first = sources[0]
+    for node, source in zip(nodes[1:], sources[1:]):
+        source.detach_node()                 # drops that node's /clock subscription
+        first.attach_clock(node.get_clock())
+    return True
+
+
 class WalkingController:
     """The composed nodes (see the module docstring)."""
 
@@ -58,6 +77,7 @@ class WalkingController:
         self.engine.pub_command = HandOver(self.engine.pub_command, self.model.on_command,
                                            self.estimator.on_feedback)
         self.engine.pub_targets = HandOver(self.engine.pub_targets, self.kinematics.on_targets)
+        share_clock(self.nodes)
 
     @property
     def nodes(self) -> tuple:
