@@ -181,9 +181,9 @@ class StateEstimatorNode(Node):
         com.pose.pose.orientation = _quat(est.torso_rpy)
         com.twist.twist.linear.x, com.twist.twist.linear.y = est.com.vx, est.com.vy
         self.pub_com.publish(com)
-        # the other outputs are built only for a matched subscriber (in the composed
-        # controller without a logger nobody listens, and building them costs more per cycle
-        # than the estimator's filters); the odometry runs every cycle either way
+        # the other outputs are built only for a matched subscriber (without a logger or a
+        # viewer nobody listens, and building a message nobody gets is wasted work each cycle);
+        # the odometry runs every cycle either way
         if heard(self.pub_support):
             code = wt.SUPPORT_NONE if est.contact == Contact.NONE.value else int(est.support)
             self.pub_support.publish(Int8(data=code))
