@@ -15,6 +15,8 @@ estimator's walk/com_state runs the model, the model's walk/lipm runs the engine
 walk/gait_command updates model and estimator for the next cycle, its walk/targets run the
 kinematics.
 
+With ``use_sim_time`` the four nodes follow one ``/clock`` subscription (:func:`share_clock`).
+
 Run it instead of the four node executables (``--ros-args`` apply to all four nodes, e.g.
 ``-r __ns:=/nao1 -p use_sim_time:=true``).
 """
