@@ -57,10 +57,11 @@ lipm_model:
   min_phase_fraction: 0.5       # no load switch before this fraction of the planned phase
   max_overtime_s: 0.1           # past t_e without load transfer this long: switch anyway
 gait:
-  # limits: every one walked 30 s on noise seeds 0-2 (bench/walk_directions.py):
-  # 0.25 m/s at 0.245-0.247 true (0.30 falls at 4.6-19 s); -0.15 at -0.151..-0.155; 0.15 m/s
-  # sideways at 0.119-0.122 (the 0.085 m side-step limit binds); 0.8 rad/s at 0.89-0.95 of it
-  max_forward_speed_mps: 0.25
+  # limits: every one walked 30 s on noise seeds 0-2 (bench/walk_directions.py, with the
+  # HipPitch rate limit): 0.3 m/s at 0.299-0.302 true (0.35 walks 0.350 on seed 0, falls at
+  # 16-28 s on seeds 1-2); -0.15 at -0.154..-0.157; 0.15 m/s sideways at 0.119-0.123 (the
+  # 0.085 m side-step limit binds); 0.8 rad/s at 1.02-1.04 of it
+  max_forward_speed_mps: 0.3
   max_backward_speed_mps: 0.15
   max_side_speed_mps: 0.15
   max_yaw_rate_radps: 0.8
@@ -159,6 +160,10 @@ balance:
 kinematics:
   ik_iterations: 3              # CoM fixed-point iterations of the whole-body IK (thesis 8.2: 3)
   ik_tolerance_m: 1.0e-4        # stop iterating below this CoM error
+  # HipPitch commands move at most this x its no-load speed (URDF velocity, 6.40 rad/s) per
+  # cycle, AnklePitch keeping the sole's orientation (nao_walk.kinematics.hip_pitch_rate); 0 = off.
+  # 0.75 (4.8 rad/s): 0.3 m/s walks 30 s on seeds 0-2 at 0.299-0.302 (off: 2 of 3 fall within 5 s)
+  hip_pitch_rate_fraction: 0.75
 fall:
   # walking_engine's fall detector on the low-passed torso tilt. In MuJoCo foot impacts swing
   # the 0.3 s filtered tilt up to 0.60 rad while upright; after a real fall it passes 1.0 rad

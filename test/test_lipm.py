@@ -3,6 +3,7 @@ ideal LIPM; the re-exported names of lipm_types, lipm_flow and lipm_alternative.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -294,6 +295,21 @@ def test_predict_across_switch_uses_next_phase():
     yb = ph_late.step.y + ph_late.next_y0 * math.cosh(K * (ph_late.next_t_b + 0.03))
     assert pred.y == pytest.approx(yb, abs=1e-9)
     assert abs(pred.y - (ph.origin[1] + y_te)) < abs(vy_te) * 0.04 + 1e-3
+
+
+@pytest.mark.parametrize('side, wz', [(Side.LEFT, -0.8), (Side.RIGHT, 0.8), (Side.RIGHT, 0.4)])
+def test_prediction_is_continuous_at_the_switch_of_a_turning_step(side, wz):
+    """The planned next phase starts where this one ends, also for a rotated step: the CoM
+    target (dead-time prediction) does not jump when its horizon crosses t_e (it jumped
+    2 cm when the planned next phase was rotated by s_theta)."""
+    y = -float(side) * P.lateral_y0_m
+    ph = update_from_measurement(P, side, ComState(0.01, y, 0.1, 0.0), StepCommand(0.2, 0.0, wz))
+    assert abs(ph.step.theta) > 0.1
+    before, crossed_before = predict(replace(ph, t=ph.t_e - 0.04 - 1e-6), 0.04, K)
+    after, crossed_after = predict(replace(ph, t=ph.t_e - 0.04 + 1e-6), 0.04, K)
+    assert not crossed_before and crossed_after
+    assert (after.x, after.y) == pytest.approx((before.x, before.y), abs=1e-5)
+    assert (after.vx, after.vy) == pytest.approx((before.vx, before.vy), abs=1e-4)
 
 
 def test_to_next_frame_rotation():

@@ -200,8 +200,9 @@ def test_without_a_yaw_gyro_the_rate_is_ignored():
 
 def test_a_v6_yaw_gyro_keeps_the_in_place_turn():
     """10 s turning in place at 0.4 rad/s with a 3-axis gyro (seed 0): without the slip tracking
-    the odometry overestimated the turn by 0.5 rad (0.29 with the shipped walk), with it
-    the error stays below 0.2 rad."""
+    the odometry overestimated the turn by 0.5 rad (0.29 with the walk before the HipPitch rate
+    limit and the continuous turning prediction, +0.07 now: the soles slip less), with it the
+    error stays below 0.1 rad (+0.04)."""
     import numpy as np
     from nao_sim_bridge.sim_config import SimConfig
     from nao_sim_bridge.sim_robot import SimRobot
@@ -223,4 +224,4 @@ def test_a_v6_yaw_gyro_keeps_the_in_place_turn():
         true_yaw = np.unwrap(np.asarray(log.torso)[:, 3])
         errors.append((odom_yaw[-1] - odom_yaw[i0]) - (true_yaw[-1] - true_yaw[i0]))
     print(f"in-place turn yaw error without / with the yaw gyro: {errors[0]:+.3f} / {errors[1]:+.3f} rad")
-    assert errors[0] > 0.2 and abs(errors[1]) < 0.2, errors      # measured +0.29 / +0.04
+    assert abs(errors[1]) < 0.1 and abs(errors[1]) < abs(errors[0]), errors   # +0.04 / +0.07

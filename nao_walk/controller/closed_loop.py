@@ -54,7 +54,8 @@ class WalkController:
                                         support_params=c.support)
         self.walker = Walker(c.lipm, c.gait, c.swing, c.speed, c.model)
         self.kinematics = WalkKinematics(self.estimator.kin, iterations=c.ik_iterations,
-                                         tolerance_m=c.ik_tolerance_m, posture=posture)
+                                         tolerance_m=c.ik_tolerance_m, posture=posture,
+                                         hip_pitch_rate_fraction=c.ik.hip_pitch_rate_fraction)
         self.fall = FallDetector()
         self.balance = AnkleBalance(c.balance)
         # footstep odometry as the state_estimator node keeps it: the sole chain passes to a

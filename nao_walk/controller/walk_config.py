@@ -39,6 +39,7 @@ class IkParams:
 
     ik_iterations: int
     ik_tolerance_m: float
+    hip_pitch_rate_fraction: float    # HipPitch commands within this x its no-load speed (0 = off)
 
 
 SECTIONS = {'lipm': LipmParams, 'lipm_model': PendulumModelParams, 'gait': GaitParams,

@@ -7,7 +7,9 @@ HipPitch joints (thesis 8.2 'Laufgeschwindigkeit': the real CoM then leans ahead
 CoM, the adaptive update sees the robot fall forward faster and lengthens the steps; inside the
 IK the CoM iteration would cancel the lean). Positive lean = torso forward = HipPitch more
 negative. The next cycle's iteration starts from the previous IK result, not from the leaned
-angles nor the measurement.
+angles nor the measurement. Last, :class:`~nao_walk.kinematics.hip_pitch_rate.HipPitchRateLimiter`
+keeps both HipPitch commands within what the servo follows, AnklePitch keeping the sole's
+orientation (``hip_pitch_rate_fraction``, 0 = off).
 
 :class:`UnreachableEpisodes` turns the per-cycle reachability into one log line per episode (a
 run of consecutive unreachable cycles): a warning when it starts, a summary when it ends.
@@ -18,8 +20,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from nao_walk.kinematics.body import Kinematics
-from nao_walk.description.names import standing_posture
+from nao_walk.description.names import DCM_CYCLE_S, standing_posture
 from nao_walk.description.robot_model import JOINT_NAMES
+from nao_walk.kinematics.hip_pitch_rate import HipPitchRateLimiter
 from nao_walk.kinematics.whole_body_ik import BodyTargets, WholeBodyIk, WholeBodyResult
 
 Array = NDArray[np.float64]
@@ -41,8 +44,11 @@ class WalkKinematics:
     """Per-cycle IK state: the previous solution seeds the CoM iteration."""
 
     def __init__(self, kinematics: Kinematics | None = None, iterations: int = 3,
-                 tolerance_m: float = 1e-4, posture: Array | None = None) -> None:
+                 tolerance_m: float = 1e-4, posture: Array | None = None,
+                 hip_pitch_rate_fraction: float = 0.0) -> None:
         self.ik = WholeBodyIk(kinematics, iterations=iterations, tolerance_m=tolerance_m)
+        self.rate_limit = HipPitchRateLimiter(self.ik.kin.model, hip_pitch_rate_fraction,
+                                              DCM_CYCLE_S)
         self.posture = standing_posture() if posture is None else np.asarray(posture, float)
         self.arm_base = {n: float(self.posture[_IDX[n]]) for n in JOINT_NAMES
                          if not n[1:].startswith(LEG_PREFIXES)}
@@ -60,7 +66,7 @@ class WalkKinematics:
                               arm_angles=arms)
         self.last = self.ik.solve(targets, self.q_ik)
         self.q_ik = self.last.q
-        return apply_torso_lean(self.last.q, lean_rad)
+        return self.rate_limit.limit(apply_torso_lean(self.last.q, lean_rad))
 
 
 class UnreachableEpisodes:

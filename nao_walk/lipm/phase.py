@@ -362,14 +362,18 @@ def com_at(phase: PendulumPhase, t: float, k: float) -> ComState:
 
 
 def next_phase_com_in_current(phase: PendulumPhase, t_next: float, k: float) -> ComState:
-    """Next phase's model CoM at its time ``t_next`` [s], expressed in the current frame:
-    ``s_bar + R(theta) (r_bar + x_bar(t_next))`` (eq. 8.22)."""
+    """Next phase's model CoM at its time ``t_next`` [s] in the current frame:
+    ``s_bar + r_bar + x_bar(t_next)`` (eq. 8.22).
+
+    The next phase is planned in the current axes (the switch conditions hold there, see the
+    module docstring), so it is not rotated by ``s_theta`` here: rotating the planned offsets
+    broke the model's continuity at ``t_e`` for a turning step, and the CoM target jumped
+    40 ms before each switch (2.0 cm and 0.08 m/s at ``s_theta`` = 0.42 rad, turning in place
+    at 0.8 rad/s). At the switch the next phase is re-fitted in its own, rotated frame."""
     x, vx = flow(phase.next_x0, phase.next_xd0, k, t_next)
     y, vy = flow(phase.next_y0, 0.0, k, t_next)
-    px, py = phase.next_origin[0] + x, phase.next_origin[1] + y
-    c, s = math.cos(phase.step.theta), math.sin(phase.step.theta)
-    return ComState(phase.step.x + c * px - s * py, phase.step.y + s * px + c * py,
-                    c * vx - s * vy, s * vx + c * vy)
+    return ComState(phase.step.x + phase.next_origin[0] + x, phase.step.y + phase.next_origin[1] + y,
+                    vx, vy)
 
 
 def predict(phase: PendulumPhase, dt: float, k: float) -> tuple[ComState, bool]:

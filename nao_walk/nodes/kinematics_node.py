@@ -52,7 +52,8 @@ class KinematicsNode(Node):
         super().__init__('kinematics', **node_kwargs)
         refuse_live_changes(self)      # parameters are read at start
         cfg = walk_config_parameters(self, ('kinematics',))
-        self.core = WalkKinematics(iterations=cfg.ik_iterations, tolerance_m=cfg.ik_tolerance_m)
+        self.core = WalkKinematics(iterations=cfg.ik_iterations, tolerance_m=cfg.ik_tolerance_m,
+                                   hip_pitch_rate_fraction=cfg.ik.hip_pitch_rate_fraction)
         self.q_last = self.core.posture.copy()
         self.stiffness: float | None = None
         self.errors = 0
