@@ -114,7 +114,7 @@ def test_shipped_scenarios_are_valid():
         s = spec.load_scenario(name)
         assert s.name == name
     demo = spec.load_scenario('demo')
-    assert demo.walking_interval() == (2.0, 22.0) and demo.command_at(5.0).vx_mps == 0.2
+    assert demo.walking_interval() == (2.0, 22.0) and demo.command_at(5.0).vx_mps == 0.3
     assert demo.pushes[0].push.direction == 'lateral_left' and demo.pushes[0].t_s == 12.0
     assert spec.load_scenario('stand.yaml').duration_s == 10.0
     assert spec.load_scenario('forward_0p2').walking_interval() == (1.0, 21.0)
