@@ -1,4 +1,4 @@
-"""HipPitch rate limit: the command moves at most f w0 dt per cycle, the sole keeps its pose's
+"""HipPitch rate limit: the command moves at most f w0 dt per cycle, the sole keeps its
 orientation (forward kinematics of the real robot description), other joints pass."""
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import pytest
 from nao_walk.description.names import DCM_CYCLE_S, standing_posture
 from nao_walk.description.robot_model import JOINT_NAMES, RobotModel
 from nao_walk.kinematics.body import Kinematics
-from nao_walk.kinematics.hip_pitch_rate import HipPitchRateLimiter, JointRateLimitError
+from nao_walk.kinematics.hip_pitch_rate import HipPitchRateLimiter, HipPitchRateError
 
 IDX = {n: i for i, n in enumerate(JOINT_NAMES)}
 MODEL = RobotModel.load()
@@ -72,21 +72,17 @@ def test_the_compensated_ankle_stays_in_its_range():
     assert out[IDX['LAnklePitch']] == MODEL.upper[IDX['LAnklePitch']]
 
 
-def test_off_and_reset_pass_unchanged():
+def test_off_passes_unchanged():
     q0 = standing_posture()
     jump = q0.copy()
     jump[IDX['RHipPitch']] -= 0.5
     off = HipPitchRateLimiter(MODEL, 0.0, DCM_CYCLE_S)
     off.limit(q0)
     assert np.array_equal(off.limit(jump), jump)
-    lim = HipPitchRateLimiter(MODEL, 0.75, DCM_CYCLE_S)
-    lim.limit(q0)
-    lim.reset()
-    assert np.array_equal(lim.limit(jump), jump)
 
 
 @pytest.mark.parametrize('fraction, cycle', [(-0.1, 0.01), (float('nan'), 0.01), (3.0, 0.01),
                                              (0.75, 0.0)])
 def test_bad_configuration_raises(fraction, cycle):
-    with pytest.raises(JointRateLimitError):
+    with pytest.raises(HipPitchRateError):
         HipPitchRateLimiter(MODEL, fraction, cycle)

@@ -2,10 +2,11 @@
 
 A NAO joint servo cannot follow a command faster than its motor allows: the URDF ``velocity``
 is the no-load output speed ``w0`` (HipPitch 6.40 rad/s on a V3.3), and moving a whole leg
-against its inertia and the motor's back EMF leaves less. At 0.3-0.4 m/s the IK commands the
-swing HipPitch faster than it follows; the hip lags, the ankle (commanded for the planned hip
-angle) does not, so the sole pitches and catches the floor before the switch (MuJoCo with the
-motor model of ``nao_sim_bridge.sim_model``).
+against its inertia and the motor's back EMF leaves less. The IK asks for more: walking 0.3 m/s
+(0.2 m/s) it commands HipPitch faster than 4.8 rad/s in 40 % (31 %) of the cycles, up to 28 (24)
+rad/s at the support switches and 9 (7) rad/s between them (seed 0, seconds 2.2-4.5). The hip
+lags, the ankle (commanded for the planned hip angle) does not, so the sole pitches and catches
+the floor before the switch (MuJoCo with the motor model of ``nao_sim_bridge.sim_model``).
 
 Each HipPitch command therefore moves at most ``f w0 dt`` per cycle of ``dt`` [s]
 (``f`` = ``hip_pitch_rate_fraction``). A leg's three pitch axes (HipPitch, KneePitch,
@@ -35,7 +36,7 @@ _IDX = {n: i for i, n in enumerate(JOINT_NAMES)}
 LEGS = tuple((_IDX[side + 'HipPitch'], _IDX[side + 'AnklePitch']) for side in 'LR')
 
 
-class JointRateLimitError(ValueError):
+class HipPitchRateError(ValueError):
     """Invalid rate-limit configuration."""
 
 
@@ -47,9 +48,9 @@ class HipPitchRateLimiter:
 
     def __init__(self, model: RobotModel, fraction: float, cycle_s: float) -> None:
         if not (math.isfinite(fraction) and 0.0 <= fraction <= 2.0):
-            raise JointRateLimitError('hip_pitch_rate_fraction must be in [0, 2]')
+            raise HipPitchRateError('hip_pitch_rate_fraction must be in [0, 2]')
         if not (math.isfinite(cycle_s) and cycle_s > 0.0):
-            raise JointRateLimitError('cycle_s must be positive')
+            raise HipPitchRateError('cycle_s must be positive')
         self.fraction = float(fraction)
         velocity = np.asarray(model.velocity_limit, dtype=float)
         lower, upper = np.asarray(model.lower, float), np.asarray(model.upper, float)
@@ -62,10 +63,6 @@ class HipPitchRateLimiter:
     @property
     def enabled(self) -> bool:
         return self.fraction > 0.0
-
-    def reset(self) -> None:
-        """Forget the previous command: the next one passes unlimited."""
-        self.previous = None
 
     def limit(self, q: Array) -> Array:
         """``q`` (26 joint angles [rad]) with both HipPitch commands rate-limited (a copy);
