@@ -41,7 +41,7 @@ def test_zero_limit_stops_that_axis():
 
 
 @pytest.mark.parametrize('cmd', [(1e300, 1e300, 1e300), (-1e300, -1e300, -1e300),
-                                 (1e300, 0.0, 1e300), (0.2, 0.0, 0.2)])
+                                 (1e300, 0.0, 1e300), (0.3, 0.0, 0.3)])
 def test_the_most_extreme_commands_walk_10_s_without_a_fall(cmd):
     sim, ctl = SimRobot(), WalkController()
 
