@@ -66,6 +66,12 @@ def _interrupted(exc: BaseException) -> bool:
             or isinstance(exc.__cause__ or exc.__context__, KeyboardInterrupt))
 
 
+def heard(publisher: Any) -> bool:
+    """A subscription is matched to ``publisher`` (a Publisher or a wrapper of one): a message
+    for nobody need not be built."""
+    return publisher.get_subscription_count() > 0
+
+
 class SkipUnheard:
     """A volatile publisher that converts and sends a message only while a subscription is
     matched. DDS drops a volatile message no reader is matched to, so what subscribers receive
@@ -76,17 +82,11 @@ class SkipUnheard:
         self._publisher = publisher
 
     def publish(self, msg: Any) -> None:
-        if self._publisher.get_subscription_count() > 0:
+        if heard(self._publisher):
             self._publisher.publish(msg)
 
     def __getattr__(self, name: str) -> Any:       # topic_name, get_subscription_count, ...
         return getattr(self._publisher, name)
-
-
-def heard(publisher: Any) -> bool:
-    """A subscription is matched to ``publisher`` (a Publisher or a wrapper of one): a message
-    for nobody need not be built."""
-    return publisher.get_subscription_count() > 0
 
 
 def skip_unheard(node: Node) -> None:
