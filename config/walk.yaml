@@ -23,7 +23,7 @@ lipm:
   origin_y_outward_max_m: 0.025 # lateral ankle strategy on overswing (outer edge at 0.05002); 0 = thesis
   step_x_min_m: -0.08             # backward step limit (push recovery)
   step_x_max_m: 0.12              # 0.12 m per 0.29 s phase = 0.41 m/s max
-  step_y_extra_max_m: 0.085     # lateral step beyond foot_separation_m; 0.06 capped +-0.1 m/s sideways at 0.080, 0.085: 0.108-0.113
+  step_y_extra_max_m: 0.10      # lateral step beyond foot_separation_m; 0.085 walked 0.15 m/s sideways at 0.119-0.123, 0.10: 0.126-0.132, 0.115: 0.120-0.124 (30 s, seeds 0-2)
   step_theta_max_rad: 0.5        # 0.35 capped turning in place at 0.48 rad/s; 0.5: 0.60 at a 0.8 command (30 s, seeds 0-2)
   min_half_phase_s: 0.04        # shortest t_e when a step is widened to keep eq. 8.7 solvable
   origin_freeze_s: 0.015        # keep r_x this close to t_e (eq. 5.15 becomes singular)
@@ -46,6 +46,12 @@ lipm_model:
   alternative_x: false
   alternative_window: 12        # samples of the least-squares fit (2 = thesis two-point: falls at 3 mm noise)
   alternative_speed_gain: 0.5   # 0 = thesis step (speed neutral, only torso tilt regulates)
+  # step and turn follow the measured cadence: v_x, w_z x (mean of the last two phase durations /
+  # nominal phase), bounded to [1/r, r]; 1 = thesis (nominal phase). In-process, 30 s, noise
+  # seeds 0-5: 0.35 m/s walked on 6 of 6 seeds (1: 3 of 6), turning in place 0.4 rad/s at
+  # 0.99-1.00 of it (1: 1.09-1.11), vx 0.2 + wz 0.4 at 1.10-1.12 (1: 1.23-1.25); r 1.15 and 1.4
+  # walked 0.35 m/s on 1 of 3 seeds 0-2
+  cadence_ratio_max: 1.25
   open_loop_after_s: 0.025      # node: no /walk/com_state for this long -> run the model open loop
   # support switch on measured load transfer (FSR, cells weighted outer 0.8 / inner 0.3) instead
   # of at the model time t_e; the next phase starts from the measured CoM at the switch

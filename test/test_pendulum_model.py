@@ -3,6 +3,7 @@ in-place and forward walking, prediction, open loop, stopping, frames, bad input
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -16,7 +17,8 @@ DT = 0.01
 LP = LipmParams()
 # the thesis' phase rule (lateral amplitude sets the phase); the shipped config sets the phase
 # duration as a parameter instead, tested in test_phase_duration_* below
-THESIS = PendulumModelParams(phase_duration_s=0.0, phase_shorten_s_per_mps=0.0)
+THESIS = PendulumModelParams(phase_duration_s=0.0, phase_shorten_s_per_mps=0.0,
+                             cadence_ratio_max=1.0)
 K = LP.k
 # CoM right of the left sole, moving towards it (before the lateral reversal: t < 0)
 START_LEFT = ComState(0.0, -0.05, 0.0, 0.1)
@@ -558,3 +560,65 @@ def test_a_plain_weight_share_below_the_threshold_does_not_switch_early():
     outs = _walk_with_load(_load_model(max_overtime_s=0.05), lambda e, o: FootLoad(0.3, 40.0))
     assert len(outs) >= len(clock)
     assert outs[-1].swing_contact
+
+
+# --- cadence ----------------------------------------------------------------------------------
+
+def _walk_with_durations(model: PendulumModel, durations: tuple[float, ...], vx: float, wz: float):
+    """Replan once after phases of the given durations ended (set as the model records them)."""
+    moving = ComState(-0.01, -0.05, 0.1, 0.1)      # walking at the command's speed
+    model.update(0.0, moving, Side.LEFT, _cmd(vx=vx))
+    model.phase_durations = durations
+    cmd = GaitCommand(mode=GaitMode.WALK, command=StepCommand(vx, 0.0, wz), support=Side.LEFT,
+                      other_sole=Step(0.0, -LP.foot_separation_m, 0.0))
+    return model.update(DT, moving, Side.LEFT, cmd)
+
+
+@pytest.mark.parametrize('scale, expected', [(1.1, 1.1), (0.9, 0.9), (1.6, 1.25), (0.5, 0.8)])
+def test_step_and_turn_follow_the_measured_cadence_within_the_bound(scale, expected):
+    # after phases that ran `scale` x the nominal phase the model plans what the thesis model
+    # plans for the command with v_x and w_z scaled by the bounded ratio (same CoM state; a
+    # lateral amplitude that does not grow with v_x, so both plan with the same pendulum)
+    fixed = replace(THESIS, lateral_y0_gain_s=0.0)
+    m = PendulumModel(options=replace(fixed, cadence_ratio_max=1.25))
+    t_nom = m.planning_params(StepCommand(0.1)).nominal_phase_s
+    out = _walk_with_durations(m, (scale * t_nom, scale * t_nom), 0.1, -0.3)
+    assert m.cadence_ratio(m.planning_params(StepCommand(0.1))) == pytest.approx(expected)
+    ref = _walk_with_durations(PendulumModel(options=fixed), (), 0.1 * expected,
+                               -0.3 * expected)
+    assert out.step.x == pytest.approx(ref.step.x, abs=1e-12)
+    assert out.step.theta == pytest.approx(ref.step.theta, abs=1e-12)
+    # the turn opens with the right foot (next support) by 2 w_z r T
+    assert out.step.theta == pytest.approx(2 * -0.3 * expected * t_nom, abs=1e-9)
+    plain = _walk_with_durations(PendulumModel(options=fixed), (), 0.1, -0.3)
+    assert abs(out.step.theta - plain.step.theta) > 1e-3
+
+
+def test_cadence_needs_two_phases_and_ratio_one_is_the_thesis():
+    on = PendulumModel(options=replace(THESIS, cadence_ratio_max=1.25))
+    t_nom = on.lp.nominal_phase_s
+    assert on.cadence_ratio(on.lp) == 1.0                     # nothing measured yet
+    on.phase_durations = (1.2 * t_nom,)
+    assert on.cadence_ratio(on.lp) == 1.0                     # one phase is not a cadence
+    off = PendulumModel(options=THESIS)
+    out = _walk_with_durations(off, (1.2 * t_nom, 1.2 * t_nom), 0.1, 0.3)
+    assert off.cadence_ratio(off.lp) == 1.0
+    fresh = _walk_with_durations(PendulumModel(options=THESIS), (), 0.1, 0.3)
+    assert out.step == fresh.step
+
+
+def test_the_model_records_the_durations_of_the_phases_it_ran():
+    m = PendulumModel(options=replace(THESIS, cadence_ratio_max=1.25))
+    plant = IdealPlant(START_LEFT)
+    log = _run(m, plant, 200, lambda n, p, o: _cmd(other=p.other))
+    sw = [n for n, (o, _, _) in enumerate(log) if o.switched]
+    assert len(m.phase_durations) == 2
+    assert m.phase_durations[-1] == pytest.approx((sw[-1] - sw[-2]) * DT, abs=1e-9)
+    m.update(10.0, None, None, _cmd(mode=GaitMode.IDLE))
+    assert m.phase_durations == ()                             # idle forgets the cadence
+
+
+@pytest.mark.parametrize('value', [0.99, 0.0, math.nan, math.inf])
+def test_cadence_ratio_bound_must_be_at_least_one(value):
+    with pytest.raises(PendulumModelError):
+        PendulumModelParams(cadence_ratio_max=value)

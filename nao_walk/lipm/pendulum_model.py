@@ -19,6 +19,14 @@ zero and the planned step is short, plan a last phase whose successor reverses o
 in that last phase the step is the other sole's current pose, i.e. that foot stays down, and
 at its lateral reversal ``t = 0`` the output says ``stood`` and the model goes idle).
 
+Cadence (option ``cadence_ratio_max``, beyond the thesis): the thesis plans ``s_x = v_x T`` and
+``theta = 2 w_z T`` with the nominal phase ``T``, but the lateral pendulum of the real robot, not
+the clock, sets when support switches, so the phases run longer or shorter than ``T`` and the
+mean speed misses the command by their ratio. The model scales ``v_x`` and ``w_z`` of the
+command by ``r = mean(last two phase durations) / T``, bounded to ``[1 / r_max, r_max]``, before
+it plans the step (side steps already follow the lateral pendulum's timing,
+:func:`nao_walk.lipm.phase.side_step_extra`). ``r_max = 1`` is the thesis.
+
 Without a measurement (``com`` None or implausible) the model runs open loop: its own state
 at ``t + dt`` is the measurement, and the output is flagged ``measured = False``.
 
@@ -74,6 +82,7 @@ class PendulumModelParams:
     alternative_window: int  # samples of its least-squares fit (2 = thesis two-point)
     alternative_speed_gain: float  # 0 = thesis step (speed only via torso tilt)
     open_loop_after_s: float  # lipm_model node: CoM state silent this long -> open loop
+    cadence_ratio_max: float  # step and turn follow the measured phase durations, ratio bound; 1 = off
     # support switch on measured load transfer (instead of at the model time t_e)
     switch_on_load: bool
     load_share_min: float      # weighted FSR share the new support foot must carry
@@ -92,6 +101,8 @@ class PendulumModelParams:
                 raise PendulumModelError(f'{name} must be finite and >= 0')
         if self.alternative_window < 2:
             raise PendulumModelError('alternative_window must be >= 2')
+        if not (math.isfinite(self.cadence_ratio_max) and self.cadence_ratio_max >= 1.0):
+            raise PendulumModelError('cadence_ratio_max must be finite and >= 1')
 
 
 @dataclass(frozen=True)
@@ -191,6 +202,7 @@ class PendulumModel:
         self.final_phase = False
         self.overtime = 0.0
         self._t_prev: float | None = None
+        self.phase_durations: tuple[float, ...] = ()   # the last two completed phases [s]
 
     # --- per cycle ------------------------------------------------------------------------
     def update(self, t: float, com: ComState | None, com_side: Side | None,
@@ -271,10 +283,23 @@ class PendulumModel:
             return com
         return lipm.to_next_frame(inverse_step(command.other_sole), com)
 
+    def cadence_ratio(self, params: LipmParams) -> float:
+        """``r`` of the module docstring: mean of the last two phase durations over the nominal
+        phase of ``params``, bounded by ``cadence_ratio_max`` (1 before two phases ended)."""
+        r_max = self.opt.cadence_ratio_max
+        if r_max <= 1.0 or len(self.phase_durations) < 2:
+            return 1.0
+        r = sum(self.phase_durations) / (len(self.phase_durations) * params.nominal_phase_s)
+        return min(max(r, 1.0 / r_max), r_max) if math.isfinite(r) else 1.0
+
     def _replan(self, com: ComState, cmd: StepCommand, step_override: Step | None,
                 previous: PendulumPhase | None) -> PendulumPhase:
+        params = self.planning_params(cmd)
+        r = self.cadence_ratio(params)
+        if r != 1.0:
+            cmd = StepCommand(cmd.vx * r, cmd.vy, cmd.wz * r)
         return lipm.update_from_measurement(
-            self.planning_params(cmd), self.side, com, cmd, previous,
+            params, self.side, com, cmd, previous,
             final=self.final_next or self.final_phase, step_override=step_override,
             x_fit=self._x_fit(com), alt_speed_gain=self.opt.alternative_speed_gain)
 
@@ -338,6 +363,7 @@ class PendulumModel:
         if switch:
             # a load switch happens where the swing sole is (commanded), not where it was planned
             switched, last = True, command.other_sole if by_load else ph.step
+            self.phase_durations = (self.phase_durations + (self.elapsed,))[-2:]
             self.overtime = 0.0
             self.side = self.side.other
             self.final_phase, self.final_next = self.final_next, False
