@@ -63,10 +63,11 @@ lipm_model:
   min_phase_fraction: 0.5       # no load switch before this fraction of the planned phase
   max_overtime_s: 0.1           # past t_e without load transfer this long: switch anyway
 gait:
-  # limits: every one walked 30 s on noise seeds 0-2 (bench/walk_directions.py, with the
-  # HipPitch rate limit): 0.3 m/s at 0.299-0.302 true (0.35 walks 0.350 on seed 0, falls at
-  # 16-28 s on seeds 1-2); -0.15 at -0.154..-0.157; 0.15 m/s sideways at 0.119-0.123 (the
-  # 0.085 m side-step limit binds); 0.8 rad/s at 1.02-1.04 of it
+  # limits: every one walked 30 s on noise seeds 0-2 (bench/walk_directions.py, cadence-matched
+  # steps): 0.3 m/s at 0.301 true; 0.35 walks 0.335-0.347 in process (seeds 0-5) and 20 s through
+  # the graph, but the demo (0.7 N s push at 12 s) at 0.35 fell at ~19 s through the graph, so
+  # the limit stays 0.3; -0.15 at -0.154..-0.157; 0.15 m/s sideways at 0.126-0.132; 0.8 rad/s
+  # at 0.94-0.96 of it
   max_forward_speed_mps: 0.3
   max_backward_speed_mps: 0.15
   max_side_speed_mps: 0.15
