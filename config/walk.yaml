@@ -48,7 +48,7 @@ lipm_model:
   alternative_speed_gain: 0.5   # 0 = thesis step (speed neutral, only torso tilt regulates)
   # step and turn follow the measured cadence: v_x, w_z x (mean of the last two phase durations /
   # nominal phase), bounded to [1/r, r]; 1 = thesis (nominal phase). In-process, 30 s, noise
-  # seeds 0-5: 0.35 m/s walked on 6 of 6 seeds (1: 3 of 6), turning in place 0.4 rad/s at
+  # seeds 0-5: 0.35 m/s walked on 6 of 6 seeds (1: 1 of seeds 0-2; w_z alone scaled: 3 of 6), turning in place 0.4 rad/s at
   # 0.99-1.00 of it (1: 1.09-1.11), vx 0.2 + wz 0.4 at 1.10-1.12 (1: 1.23-1.25); r 1.15 and 1.4
   # walked 0.35 m/s on 1 of 3 seeds 0-2
   cadence_ratio_max: 1.25
