@@ -64,11 +64,11 @@ lipm_model:
   max_overtime_s: 0.1           # past t_e without load transfer this long: switch anyway
 gait:
   # limits: every one walked 30 s on noise seeds 0-2 (bench/walk_directions.py, cadence-matched
-  # steps): 0.3 m/s at 0.301 true; 0.35 walks 0.335-0.347 in process (seeds 0-5) and 20 s through
-  # the graph, but the demo (0.7 N s push at 12 s) at 0.35 fell at ~19 s through the graph, so
-  # the limit stays 0.3; -0.15 at -0.154..-0.157; 0.15 m/s sideways at 0.126-0.132; 0.8 rad/s
-  # at 0.94-0.96 of it
-  max_forward_speed_mps: 0.3
+  # steps, swing apex ceiling): 0.35 m/s at 0.359-0.360 true, and the demo (0.7 N s push at
+  # 12 s) at 0.35 walked 6.87 m through the graph without a fall (before the ceiling it fell at
+  # ~19 s); 0.4 walks 0.377 on seed 0 and falls at 14.2 / 12.5 s on seeds 1 / 2, so the limit
+  # is 0.35; -0.15 at -0.154..-0.157; 0.15 m/s sideways at 0.124-0.129; 0.8 rad/s at 0.94-0.96
+  max_forward_speed_mps: 0.35
   max_backward_speed_mps: 0.15
   max_side_speed_mps: 0.15
   max_yaw_rate_radps: 0.8
@@ -94,6 +94,12 @@ swing:
   # origin-offset state (com_filter.q_offset_m2) backward walking no longer needs it
   step_height_m: 0.019
   step_height_per_travel_m_per_m: 0.090
+  # ceiling of the travel term (apex 0.028 m from 0.10 m of travel, i.e. from ~0.2 m/s): the
+  # 0.039 m apex of 0.4 m/s asked the swing knee for ~8 rad/s (6.4 rad/s motor), the sole lagged
+  # and landed heel first. With it 0.35 m/s walks 0.359-0.360 (was 0.335-0.347) and 0.4 falls at
+  # 12-14 s or not (was 5.5-8.8 s). A lower gain (0.04) instead did as well at speed but tripled
+  # the curve's odometry yaw error (vx 0.15 + wz 0.3, 20 s: 0.30-0.37 rad against 0.01-0.11)
+  step_height_travel_max_m: 0.009
   # dead time d (lipm.dead_time_s + lead_s) in the swing: shift = the trajectory at elapsed + d
   # (at each switch the command jumps d/T into the swing: the knee ~0.4 rad in one 10 ms cycle,
   # commanded up to 47 rad/s against a 6.4 rad/s motor); compress = runs in T - d from the switch,

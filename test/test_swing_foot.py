@@ -47,7 +47,8 @@ def test_bad_inputs_and_progress():
 
 
 def test_apex_grows_with_the_sole_travel_and_stays_bounded():
-    p = SwingParams(step_height_m=0.02, step_height_per_travel_m_per_m=0.15, reach_fraction=0.8)
+    p = SwingParams(step_height_m=0.02, step_height_per_travel_m_per_m=0.15, reach_fraction=0.8,
+                    step_height_travel_max_m=0.1)
     in_place = FootPose(0.0, -0.10, 0.0, 0.0)
     assert swing_pose(in_place, in_place, 0.5, p).z == pytest.approx(0.02)
     # 0.2 m/s: the sole goes from 4 cm behind to 4 cm ahead (8 cm): 0.02 + 0.15 * 0.08
@@ -61,6 +62,21 @@ def test_apex_grows_with_the_sole_travel_and_stays_bounded():
     for bad in (-0.1, 2.0, float('nan')):
         with pytest.raises(SwingFootError):
             SwingParams(step_height_per_travel_m_per_m=bad)
+
+
+def test_apex_ceiling():
+    """The travel-dependent lift stops growing at ``step_height_travel_max_m``: 0.4 m/s travel
+    (0.22 m) with the shipped gain 0.09 would lift 0.039 m."""
+    p = SwingParams(step_height_m=0.019, step_height_per_travel_m_per_m=0.09, reach_fraction=0.99,
+                    step_height_travel_max_m=0.009)
+    start = FootPose(-0.10, -0.10, 0.0, 0.0)
+    short, long_ = FootPose(0.0, -0.10, 0.0, 0.0), FootPose(0.12, -0.10, 0.0, 0.0)
+    assert swing_pose(start, short, 0.5, p).z == pytest.approx(0.019 + 0.09 * 0.10)   # 0.028
+    assert swing_pose(start, long_, 0.5, p).z == pytest.approx(0.028)
+    assert swing_pose(start, long_, 0.25, p).z == pytest.approx(0.028 * math.sin(math.pi / 4))
+    for bad in (-0.001, 0.11, float('nan')):
+        with pytest.raises(SwingFootError):
+            SwingParams(step_height_travel_max_m=bad)
 
 
 def test_compressed_timing_starts_at_zero_and_lands_one_dead_time_early():

@@ -4,9 +4,12 @@ Poses are of the swing sole relative to the support-foot ground frame (x forward
 z up) [m, m, m, rad]. With phase progress ``s`` in [0, 1] (0 = lift-off, 1 = support switch):
 
 - ``z(s) = h sin(pi s)`` up to the step height ``h`` and back to the floor at the switch, with
-  ``h = step_height_m + step_height_per_travel_m_per_m * d`` growing with the planar distance
-  ``d`` [m] the sole travels (a high lift in place makes the robot drift backwards, a low one
-  scuffs the floor at speed);
+  ``h = step_height_m + min(step_height_per_travel_m_per_m * d, step_height_travel_max_m)``
+  (at most 0.1 m) growing with the planar distance ``d`` [m] the sole travels (a high lift in
+  place makes the robot drift backwards, a low one scuffs the floor at speed) up to a
+  ceiling: at 0.4 m/s the sole
+  travels ~0.22 m, and an apex of 0.039 m asks the swing knee for ~8 rad/s against a 6.4 rad/s
+  motor, so the sole lags, lands heel first (0.2 rad toe up) and brakes the walk;
 - x, y, yaw move from the start pose to the target with ``b(u) = (1 - cos(pi u)) / 2``,
   ``u = min(s / f, 1)``: zero velocity at start and end, the target is **reached at the
   fraction f of the phase and held** until the switch -- a linear x profile still moves at
@@ -31,6 +34,7 @@ class SwingFootError(ValueError):
 class SwingParams:
     step_height_m: float
     step_height_per_travel_m_per_m: float  # extra lift per metre of sole travel [m/m]
+    step_height_travel_max_m: float  # ceiling of the travel-dependent extra lift [m]
     reach_fraction: float  # fraction of the phase after which x, y, yaw are held
     overtime_descent_mps: float   # waiting for load past t_e: the sole goes on down
     overtime_depth_m: float       # ... at most this far below the floor
@@ -41,6 +45,9 @@ class SwingParams:
     def __post_init__(self) -> None:
         if not (math.isfinite(self.step_height_m) and 0 <= self.step_height_m <= 0.1):
             raise SwingFootError('step_height_m must be in [0, 0.1]')
+        if not (math.isfinite(self.step_height_travel_max_m)
+                and 0 <= self.step_height_travel_max_m <= 0.1):
+            raise SwingFootError('step_height_travel_max_m must be in [0, 0.1]')
         gain = self.step_height_per_travel_m_per_m
         if not (math.isfinite(gain) and 0 <= gain <= 1):
             raise SwingFootError('step_height_per_travel_m_per_m must be in [0, 1]')
@@ -73,7 +80,8 @@ def swing_pose(start: FootPose, target: FootPose, progress: float,
     s = min(max(s, 0.0), 1.0)
     b = blend(s / params.reach_fraction)
     travel = math.hypot(target.x - start.x, target.y - start.y)
-    height = min(params.step_height_m + params.step_height_per_travel_m_per_m * travel, 0.1)
+    extra = min(params.step_height_per_travel_m_per_m * travel, params.step_height_travel_max_m)
+    height = min(params.step_height_m + extra, 0.1)
     z = height * math.sin(math.pi * s) if lift else 0.0
     dyaw = math.atan2(math.sin(target.yaw - start.yaw), math.cos(target.yaw - start.yaw))
     return FootPose(start.x + b * (target.x - start.x), start.y + b * (target.y - start.y),
