@@ -7,9 +7,9 @@ z up) [m, m, m, rad]. With phase progress ``s`` in [0, 1] (0 = lift-off, 1 = sup
   ``h = step_height_m + min(step_height_per_travel_m_per_m * d, step_height_travel_max_m)``
   (at most 0.1 m) growing with the planar distance ``d`` [m] the sole travels (a high lift in
   place makes the robot drift backwards, a low one scuffs the floor at speed) up to a
-  ceiling: at 0.4 m/s the sole
-  travels ~0.22 m, and an apex of 0.039 m asks the swing knee for ~8 rad/s against a 6.4 rad/s
-  motor, so the sole lags, lands heel first (0.2 rad toe up) and brakes the walk;
+  ceiling: at 0.4 m/s the sole travels ~0.22 m, and an apex of 0.039 m asks the swing knee for
+  ~8 rad/s against a 6.4 rad/s motor, so the sole lags, lands heel first (0.2 rad toe up) and
+  brakes the walk;
 - x, y, yaw move from the start pose to the target with ``b(u) = (1 - cos(pi u)) / 2``,
   ``u = min(s / f, 1)``: zero velocity at start and end, the target is **reached at the
   fraction f of the phase and held** until the switch -- a linear x profile still moves at
