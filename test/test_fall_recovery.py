@@ -3,7 +3,9 @@ ten times in a row, each on the first try.
 
 Before the estimator restarted its filters on /walk/reset, the standing robot read the tilt and
 CoM velocity of the fall and fell again in 6 of 10 recoveries. /walk/start while fallen is
-refused with a reason.
+refused with a reason. Every other recovery waits 0.5 sim s between /sim/reset and /walk/reset:
+before the fallen engine commanded the stand pose, the posture of the falling moment, stood up
+at full stiffness by the reset, tipped the robot over again in such a gap.
 """
 from __future__ import annotations
 
@@ -51,7 +53,8 @@ def test_ten_falls_each_recovered_to_walking_on_the_first_try(graph):
         assert g.spin_sim(1.0), g.tails()
         refused = g.call('/walk/start')
         assert refused is not None and not refused.success and 'fallen' in refused.message
-        assert g.recover(), f'recovery {k}\n{g.tails()}'
+        # every other recovery leaves 0.5 sim s between /sim/reset and /walk/reset
+        assert g.recover(gap_s=0.5 * (k % 2)), f'recovery {k}\n{g.tails()}'
         t_walk = g.now_ns()
         res = g.call('/walk/start')
         assert res is not None and res.success, f'recovery {k}: {res}'

@@ -166,6 +166,27 @@ def test_fall_lowers_stiffness_until_reset():
     assert tg.state == GaitState.STAND and tg.stiffness == 1.0
 
 
+def test_fallen_robot_is_commanded_the_stand_pose():
+    """The posture of the falling moment (CoM lean, swing foot) stood up at full stiffness by
+    /sim/reset before /walk/reset tipped the robot over again (a graph test failed on CI):
+    the fallen engine commands the nominal stand pose."""
+    e = Walker()
+    plant = IdealPlant(e)
+    e.set_command(0.3)
+    run(e, plant, 0.0, 2.55)
+    walking = e.update(2.55, plant.measured(), e.support)
+    fallen = e.update(2.56, plant.measured(), e.support, fallen=True)
+    e.reset()
+    stand = e.update(2.57, None)
+    assert stand.state == GaitState.STAND and fallen.state == GaitState.FALLEN
+    swing = lambda tg: (tg.swing.x, tg.swing.y, tg.swing.z, tg.swing.yaw)  # noqa: E731
+    assert math.dist(swing(walking), swing(stand)) > 0.01     # mid-step: far from nominal
+    assert fallen.support == stand.support
+    assert swing(fallen) == pytest.approx(swing(stand), abs=1e-12)
+    assert fallen.com == pytest.approx(stand.com, abs=1e-12)
+    assert fallen.torso_pitch == pytest.approx(stand.torso_pitch, abs=1e-12)
+
+
 def test_measurement_in_other_sole_frame_is_transformed():
     e = Walker()
     plant = IdealPlant(e)

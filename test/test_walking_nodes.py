@@ -179,15 +179,19 @@ class TestSharedGraph:
         low = [v for t, v in g.stiffness if t >= t_push]
         assert low and max(low[-1]) < 0.5, f'stiffness after the fall: {low[-1:] or "none"}'
         assert 'fall detected' in g.log('walking_engine')
-        # /sim/reset + /walk/reset: standing again at full stiffness, and it walks again
+        # /sim/reset, 0.5 s later (a human at the command line) /walk/reset: standing again at
+        # full stiffness, and it walks again (the posture of the falling moment, held at the
+        # stiffness of the reset, tipped the robot over again in such a gap)
         t_reset = g.now_ns()
-        assert g.recover(), g.tails()
+        assert g.recover(gap_s=0.5), g.tails()
         assert g.spin_sim(0.5)
         assert not any(f for t, f in g.fallen if t > g.now_ns() - int(0.3e9))
         high = [v for t, v in g.stiffness if t >= t_reset]
         assert high and min(high[-1]) > 0.9, f'stiffness after the reset: {high[-1:] or "none"}'
         _start_walking(g)
-        assert g.states_since(g.now_ns() - int(0.2e9))[-1] == 'walking'
+        assert g.states_since(g.now_ns() - int(0.2e9))[-1] == 'walking', \
+            (f'{g.fall_report(t_reset)}\nengine log:\n{g.log("walking_engine")[-3000:]}\n'
+             f'{g.tails()}')
 
 
 def test_estimator_killed_engine_stops_and_bridge_runs_on(fresh_graph):

@@ -263,12 +263,14 @@ class WalkingGraph:
         self.spin_until(fut.done, timeout_s)
         return fut.result() if fut.done() else None
 
-    def recover(self, timeout_s: float = 30.0) -> bool:
-        """/sim/reset (standing pose) and /walk/reset (gait 'stand'); True once the engine
-        publishes 'stand' again."""
+    def recover(self, timeout_s: float = 30.0, gap_s: float = 0.0) -> bool:
+        """/sim/reset (standing pose), ``gap_s`` sim seconds later /walk/reset (gait 'stand');
+        True once the engine publishes 'stand' again."""
         for service in ('/sim/reset', '/walk/reset'):
             res = self.call(service)
             if res is None or not res.success:
+                return False
+            if service == '/sim/reset' and gap_s > 0 and not self.spin_sim(gap_s):
                 return False
         t = self.now_ns()
         return self.spin_until(lambda: 'stand' in self.states_since(t + 1), timeout_s)

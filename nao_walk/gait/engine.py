@@ -24,7 +24,8 @@ along the foot, y left, z up), torso tilt (PI speed control), arm hint.
 - faults: no closed-loop model output for ``sensor_timeout_s`` (estimator silent: the model
   runs open loop) -> stop, and no start from stand until measurements arrive again; no model
   output at all while walking -> stand at once with both feet down (``update(t, None)``);
-  ``fallen`` -> state ``fallen`` with ``stiffness = fallen_stiffness`` until :meth:`reset`.
+  ``fallen`` -> state ``fallen``: the nominal stand pose at ``stiffness = fallen_stiffness`` until
+  :meth:`reset`.
 """
 from __future__ import annotations
 
@@ -252,6 +253,12 @@ class WalkingEngine:
                 self.request_stop('sensor timeout: stopping open loop')
         if fallen and self.state != GaitState.FALLEN:
             self.state, self._reason = GaitState.FALLEN, 'fall detected: walking stopped'
+            # the fallen robot is commanded the nominal stand pose (at the low fall stiffness):
+            # a /sim/reset or a human stands it up at full stiffness before /walk/reset, and the
+            # posture of the falling moment (CoM lean, swing foot) would tip it over again
+            self.speed.reset()
+            self.i = _Internal()
+            self._stand_pose()
         if self.state == GaitState.FALLEN:
             self.i.walk_requested = False
             return self._targets(t, None, False, None, stiffness=self.gp.fallen_stiffness)
