@@ -108,6 +108,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--record', help='store the last run\'s trajectory (.npz)')
     parser.add_argument('--compare', help='compare the last run with a recording (.npz)')
     parser.add_argument('--profile', action='store_true', help='print a cProfile table of one run')
+    parser.add_argument('--sort', default='tottime', choices=('tottime', 'cumulative'),
+                        help='order of the --profile table')
     args = parser.parse_args(argv)
     case = Case(args.seconds, args.vx, args.push_n)
     if args.profile:
@@ -116,7 +118,7 @@ def main(argv: list[str] | None = None) -> int:
         run_case(case)
         prof.disable()
         text = io.StringIO()
-        pstats.Stats(prof, stream=text).sort_stats('tottime').print_stats(35)
+        pstats.Stats(prof, stream=text).sort_stats(args.sort).print_stats(35)
         print(text.getvalue())
         return 0
     load0 = os.getloadavg()[0]

@@ -33,12 +33,41 @@ def test_arm_swing_offsets_shoulder_pitch(core):
     assert q[I['RShoulderPitch']] == pytest.approx(core.posture[I['RShoulderPitch']] - 0.2)
 
 
-def test_solution_seeds_the_next_cycle(core):
+def test_solution_seeds_the_next_cycle():
+    core = WalkKinematics()
     core.solve('left', (0.02, -0.04, 0.26), tf.translation([0.03, -0.1, 0.01]))
     again = core.solve('left', (0.02, -0.04, 0.26), tf.translation([0.03, -0.1, 0.01]))
     assert core.last.iterations == 1       # already converged from the previous solution
     assert core.last.com_error_m < 1e-4
     assert np.isfinite(again).all()
+
+
+def _swing_cycle(k: int):
+    """Targets of cycle k of a smooth 0.5 s swing: CoM sways, the swing foot moves 6 cm."""
+    s = min(1.0, k / 50.0)
+    com = (0.01 + 0.02 * s, -0.05 + 0.01 * np.sin(np.pi * s), 0.26)
+    return com, tf.translation([-0.03 + 0.06 * s, -0.1, 0.02 * np.sin(np.pi * s)])
+
+
+def test_extrapolated_com_guess_needs_fewer_iterations_for_the_same_tolerance():
+    """Along a smooth swing the guess from the last three cycles meets the tolerance in one
+    iteration in most cycles; seeding from the previous c_T alone (the thesis' scheme, here a
+    fresh core each cycle) needs more, and both end within the tolerance."""
+    smooth, fresh_q = WalkKinematics(), None
+    smooth_iters, fresh_iters = [], []
+    for k in range(50):
+        com, swing = _swing_cycle(k)
+        smooth.solve('left', com, swing)
+        smooth_iters.append(smooth.last.iterations)
+        assert smooth.last.residual_m < 1e-4 and smooth.last.com_error_m < 1e-4
+        fresh = WalkKinematics()
+        if fresh_q is not None:
+            fresh.q_ik = fresh_q
+        fresh.solve('left', com, swing)
+        fresh_q = fresh.last.q
+        fresh_iters.append(fresh.last.iterations)
+    assert sum(smooth_iters[3:]) < 0.75 * sum(fresh_iters[3:])
+    assert np.mean(np.array(smooth_iters[3:]) == 1) > 0.6
 
 
 def test_unreachable_episodes_give_one_line_at_start_and_end():

@@ -133,3 +133,40 @@ def test_unreachable_solve_work_is_bounded(monkeypatch, support, com, swing):
     # LM only in the last iteration, both legs, 1 start x 8 steps (+1 evaluation at the start)
     bound = 2 * ik.leg_ik.refined_seeds * (ik.leg_ik.refine_iterations + 1)
     assert 0 < len(calls) <= bound == 18
+
+
+def test_com_guess_changes_only_the_work_not_the_fixed_point():
+    """A first c_T guess anywhere near ends at the same CoM within the tolerance; the guess at
+    the solution itself needs one iteration."""
+    ik = WholeBodyIk(iterations=8, tolerance_m=1e-6)
+    targets = BodyTargets('left', (0.02, -0.05, 0.255), tf.translation([0.04, -0.1, 0.01]))
+    plain = ik.solve(targets, standing_posture())
+    assert plain.reachable and plain.com_error_m < 1e-6
+    for offset in ((0.01, 0.0, 0.0), (0.0, -0.02, 0.0), (0.0, 0.0, 0.03)):
+        res = ik.solve(targets, standing_posture(),
+                       com_torso_guess=plain.com_torso_m + np.array(offset))
+        assert res.com_error_m < 1e-6
+        assert np.max(np.abs(res.q - plain.q)) < 1e-4
+    exact = ik.solve(targets, plain.q, com_torso_guess=plain.com_torso_m)
+    assert exact.iterations == 1
+
+
+@pytest.mark.parametrize('guess', [(np.nan, 0.0, 0.0), (0.0, 0.0), (np.inf, 1.0, 2.0)])
+def test_bad_com_guess_raises(wbik, guess):
+    targets = BodyTargets('left', (0.01, 0.0, 0.26), tf.translation([0.0, -0.1, 0.0]))
+    with pytest.raises(WholeBodyIkError):
+        wbik.solve(targets, standing_posture(), com_torso_guess=guess)
+
+
+def test_aitken_step_converges_faster_than_the_plain_iteration(monkeypatch):
+    """From the standing posture to a shifted CoM: with the extrapolated guess (ρ̂ 0.25) the
+    tolerance is met in fewer iterations than with the plain one (ρ̂ 0)."""
+    import nao_walk.kinematics.whole_body_ik as module
+    targets = BodyTargets('left', (0.03, -0.04, 0.25), tf.translation([0.05, -0.1, 0.02]))
+    counts = {}
+    for rho in (0.0, module.CONTRACTION):
+        monkeypatch.setattr(module, 'CONTRACTION', rho)
+        res = WholeBodyIk(iterations=10, tolerance_m=1e-7).solve(targets, standing_posture())
+        assert res.com_error_m < 1e-6
+        counts[rho] = res.iterations
+    assert counts[module.CONTRACTION] < counts[0.0]

@@ -7,9 +7,13 @@ HipPitch joints (thesis 8.2 'Laufgeschwindigkeit': the real CoM then leans ahead
 CoM, the adaptive update sees the robot fall forward faster and lengthens the steps; inside the
 IK the CoM iteration would cancel the lean). Positive lean = torso forward = HipPitch more
 negative. The next cycle's iteration starts from the previous IK result, not from the leaned
-angles nor the measurement. Last, :class:`~nao_walk.kinematics.hip_pitch_rate.HipPitchRateLimiter`
-keeps both HipPitch commands within what the servo follows, AnklePitch keeping the sole's
-orientation (``hip_pitch_rate_fraction``, 0 = off).
+angles nor the measurement, and its first CoM guess is the torso-frame CoM of the last three
+cycles extrapolated quadratically (c_T,k ≈ 3 c_T,k−1 − 3 c_T,k−2 + c_T,k−3): the posture
+moves smoothly at 100 Hz, so at 0.3 m/s one iteration meets the tolerance in ≈ 2/3 of the
+cycles (mean 1.5 iterations, against 2.6 when starting from the previous c_T). Last,
+:class:`~nao_walk.kinematics.hip_pitch_rate.HipPitchRateLimiter` keeps both HipPitch commands
+within what the servo follows, AnklePitch keeping the sole's orientation
+(``hip_pitch_rate_fraction``, 0 = off).
 
 :class:`UnreachableEpisodes` turns the per-cycle reachability into one log line per episode (a
 run of consecutive unreachable cycles): a warning when it starts, a summary when it ends.
@@ -28,8 +32,6 @@ from nao_walk.kinematics.whole_body_ik import BodyTargets, WholeBodyIk, WholeBod
 Array = NDArray[np.float64]
 _IDX = {n: i for i, n in enumerate(JOINT_NAMES)}
 LEG_PREFIXES = ('Hip', 'Knee', 'Ankle')
-
-
 
 
 def apply_torso_lean(q: Array, pitch_rad: float) -> Array:
@@ -54,6 +56,7 @@ class WalkKinematics:
                          if not n[1:].startswith(LEG_PREFIXES)}
         self.q_ik = self.posture.copy()
         self.last: WholeBodyResult | None = None
+        self._com_torso: list[Array] = []        # c_T of the last three solutions, oldest first
 
     def solve(self, support: str, com, swing_sole: Array, torso_rpy=(0.0, 0.0, 0.0),
               lean_rad: float = 0.0, arm_swing=(0.0, 0.0)) -> Array:
@@ -64,8 +67,15 @@ class WalkKinematics:
         targets = BodyTargets(support=support, com_m=tuple(float(v) for v in com),
                               swing_sole=swing_sole, torso_rpy_rad=tuple(torso_rpy),
                               arm_angles=arms)
-        self.last = self.ik.solve(targets, self.q_ik)
+        guess = None
+        c = self._com_torso
+        if len(c) == 3:
+            guess = 3.0 * c[2] - 3.0 * c[1] + c[0]
+        elif len(c) == 2:
+            guess = 2.0 * c[1] - c[0]
+        self.last = self.ik.solve(targets, self.q_ik, com_torso_guess=guess)
         self.q_ik = self.last.q
+        self._com_torso = [*self._com_torso[-2:], self.last.com_torso_m]
         return self.rate_limit.limit(apply_torso_lean(self.last.q, lean_rad))
 
 

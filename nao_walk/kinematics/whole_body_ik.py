@@ -8,10 +8,17 @@ The CoM in the torso frame, ``c_T(q)``, depends on the leg angles that are being
 the torso position follows from a fixed-point iteration (the thesis reports < 1 mm after three
 iterations)::
 
-    p_torso ← c* − R_sup_torso · c_T(q)          (torso origin in the support-sole frame)
+    p_torso ← c* − R_sup_torso · ĉ               (torso origin in the support-sole frame;
+                                                   ĉ: the guess of c_T, first c_T(q_seed))
     T_torso_sup = (R_sup_torso, p_torso)⁻¹,  T_torso_swing = T_torso_sup · T_sup_swing
     q ← leg IK(T_torso_sup, T_torso_swing; support leg first, shared HipYawPitch)
-    r ← |R_sup_torso · c_T(q) + p_torso − c*|      (fixed-point residual: stop when r < tol)
+    r ← |R_sup_torso · c_T(q) + p_torso − c*|      (= |c_T(q) − ĉ|: stop when r < tol)
+
+The plain iteration (next guess = c_T(q)) converges linearly: moving the torso by δ moves the
+legs, and with them c_T, by ≈ ρ·δ, ρ ≈ 0.17-0.33 (the legs' share of the mass, measured), so
+each iteration gains only a factor ≈ 0.3. The next guess is therefore Aitken-extrapolated with
+a fixed ρ̂ = ``CONTRACTION``: ĉ ← c_T(q) + ρ̂/(1 − ρ̂)·(c_T(q) − ĉ), which leaves an error factor
+(ρ − ρ̂)/(1 − ρ̂) ≈ ±0.11 per iteration instead of ρ; the fixed point is the same.
 
 The reported error is the **achieved** one, from the solved angles alone: with the support sole
 where FK puts it (T_torso_sole(q)), the CoM in that frame is T_torso_sole(q)⁻¹ · c_T(q) and
@@ -50,6 +57,10 @@ Array = NDArray[np.float64]
 SUPPORT_SIDES = ('left', 'right')
 REFINED_SEEDS = 1          # LM starts per unreachable leg solve
 REFINE_ITERATIONS = 8      # LM steps per start
+# contraction rate ρ of the plain CoM iteration (module docstring); measured 0.17-0.33 along a
+# 0.3 m/s walk of the shipped URDF; the middle of that range keeps the error factor
+# |ρ − ρ̂|/(1 − ρ̂) ≤ 0.11 over it, and any ρ in (−0.5, 1.0) still converges.
+CONTRACTION = 0.25
 
 
 def _leg_target(pose: Array) -> tuple[tuple[float, ...], tuple[float, float, float]]:
@@ -86,7 +97,9 @@ class WholeBodyResult:
     """Joint angles (26, JOINT_NAMES order) and how well the CoM target was met.
 
     com_error_m: achieved CoM error [m] (module docstring, e); residual_m: the fixed-point
-    residual r [m] that ends the iteration; reachable: both legs met their targets.
+    residual r [m] that ends the iteration; reachable: both legs met their targets;
+    com_torso_m: c_T(q) [m], the CoM in the torso frame of the returned angles (a guess for the
+    next cycle, :meth:`WholeBodyIk.solve`).
     """
 
     q: Array
@@ -94,6 +107,7 @@ class WholeBodyResult:
     iterations: int
     reachable: bool
     residual_m: float
+    com_torso_m: Array | None = None
 
 
 class WholeBodyIk:
@@ -151,9 +165,15 @@ class WholeBodyIk:
         sole = frames[self._sole_idx[support]]
         return sole[:3, :3].T @ (com_t - sole[:3, 3])
 
-    def solve(self, targets: BodyTargets, q_seed: ArrayLike) -> WholeBodyResult:
+    def solve(self, targets: BodyTargets, q_seed: ArrayLike,
+              com_torso_guess: ArrayLike | None = None) -> WholeBodyResult:
         """Joint angles realising ``targets``; ``q_seed`` (26) gives arms/head and the first
-        CoM guess (use the previous command)."""
+        CoM guess (use the previous command).
+
+        ``com_torso_guess``: optional first guess of c_T [m] in place of c_T(q_seed), e.g. the
+        previous cycles' c_T extrapolated (:class:`~nao_walk.kinematics.walk_kinematics.
+        WalkKinematics`); the closer it is, the fewer iterations the tolerance needs. The
+        result stays a fixed point within ``tolerance_m`` either way."""
         self.check(targets)
         q = self.kin.check_q(np.array(q_seed, dtype=float)).copy()
         for name, value in targets.arm_angles.items():
@@ -166,15 +186,20 @@ class WholeBodyIk:
         residual = np.inf
         reachable = True
         used = 0
-        frames = self.kin.forward_array(q)
-        _, com_t = self.kin.com(q, frames=frames)
+        if com_torso_guess is None:
+            _, com_t = self.kin.com(q)
+        else:
+            com_t = np.asarray(com_torso_guess, dtype=float)
+            if com_t.shape != (3,) or not np.isfinite(com_t).all():
+                raise WholeBodyIkError('com_torso_guess must be 3 finite numbers')
         rot_t = rot.T
         left_idx, right_idx = self._leg_idx['left'], self._leg_idx['right']
         t_torso_sup = np.eye(4)
         t_torso_sup[:3, :3] = rot_t
+        guess = com_t
         for used in range(1, self.iterations + 1):
             # torso in the support frame (R, p); its inverse (Rᵀ, −Rᵀp) places the support sole
-            p_torso = com_target - rot @ com_t
+            p_torso = com_target - rot @ guess
             t_torso_sup[:3, 3] = -rot_t @ p_torso
             t_torso_swing = t_torso_sup @ swing
             leg_ik = self.leg_ik if used == self.iterations else self._leg_ik_clamped
@@ -191,6 +216,7 @@ class WholeBodyIk:
             residual = math.dist((rot @ com_t + p_torso).tolist(), target_xyz)
             if residual < self.tolerance_m and reachable:
                 break
+            guess = com_t + CONTRACTION / (1.0 - CONTRACTION) * (com_t - guess)
         error = math.dist(self.achieved_com(frames, com_t, support).tolist(), target_xyz)
         return WholeBodyResult(q=q, com_error_m=error, iterations=used, reachable=reachable,
-                               residual_m=residual)
+                               residual_m=residual, com_torso_m=com_t)
