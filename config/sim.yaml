@@ -13,6 +13,10 @@ integrator: implicitfast      # CHOICE: implicit in velocity (actuator kv, joint
 
 # --- contact ----------------------------------------------------------------------------------
 floor_friction: [1.0, 0.005, 0.0001]   # sliding, torsional, rolling; ~1.0 = rubber sole on carpet
+                                       # (every geom has MuJoCo's default condim 3, so only the sliding
+                                       # term acts: a flat sole resists turning through its corner
+                                       # contacts; condim 4, which adds the torsional term, gave no
+                                       # consistent gain in 60 s straightness, seeds 0-2)
 contact_solref: [0.004, 1.0]           # CHOICE: stiff ground (time constant 2 x timestep), damping ratio 1
 hip_yaw_pitch_solref: [0.004, 1.0]     # equality RHipYawPitch == LHipYawPitch (URDF mimic), stiffened
 
