@@ -20,6 +20,8 @@ run of consecutive unreachable cycles): a warning when it starts, a summary when
 """
 from __future__ import annotations
 
+from collections import deque
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -56,7 +58,7 @@ class WalkKinematics:
                          if not n[1:].startswith(LEG_PREFIXES)}
         self.q_ik = self.posture.copy()
         self.last: WholeBodyResult | None = None
-        self._com_torso: list[Array] = []        # c_T of the last three solutions, oldest first
+        self._com_torso: deque[Array] = deque(maxlen=3)   # c_T of the last solutions, oldest first
 
     def solve(self, support: str, com, swing_sole: Array, torso_rpy=(0.0, 0.0, 0.0),
               lean_rad: float = 0.0, arm_swing=(0.0, 0.0)) -> Array:
@@ -75,7 +77,7 @@ class WalkKinematics:
             guess = 2.0 * c[1] - c[0]
         self.last = self.ik.solve(targets, self.q_ik, com_torso_guess=guess)
         self.q_ik = self.last.q
-        self._com_torso = [*self._com_torso[-2:], self.last.com_torso_m]
+        self._com_torso.append(self.last.com_torso_m)
         return self.rate_limit.limit(apply_torso_lean(self.last.q, lean_rad))
 
 
