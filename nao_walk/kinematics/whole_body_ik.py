@@ -107,7 +107,7 @@ class WholeBodyResult:
     iterations: int
     reachable: bool
     residual_m: float
-    com_torso_m: Array | None = None
+    com_torso_m: Array
 
 
 class WholeBodyIk:
